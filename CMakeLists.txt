@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.22)
+project(gibbsflock VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# No -march=native and no -ffast-math: results must be identical across machines.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(GIBBSFLOCK_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GIBBSFLOCK_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(GIBBSFLOCK_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+if(GIBBSFLOCK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+include(GNUInstallDirs)
+# Installed binaries find libgibbsflock relative to themselves.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp 0.7 REQUIRED)
+find_package(fcl 0.7 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+set(GIBBSFLOCK_PLUGIN_BUILD_DIR ${CMAKE_BINARY_DIR}/lib/gibbsflock/plugins)
+set(GIBBSFLOCK_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/gibbsflock/plugins)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+include(cmake/GibbsflockPlugin.cmake)
+
+add_subdirectory(framework)
+add_subdirectory(plugins)
+
+if(GIBBSFLOCK_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest 1.12 REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/scenarios)
+install(PROGRAMS scripts/figures.py DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/scripts OPTIONAL)

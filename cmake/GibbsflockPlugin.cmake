@@ -1,0 +1,22 @@
+# gibbsflock_add_plugin(NAME src.cpp [LIBS ...]): one plugin, one shared module,
+# hidden visibility so that only the manifest symbol is exported.
+function(gibbsflock_add_plugin name)
+  cmake_parse_arguments(ARG "" "OUTPUT_DIR" "LIBS" ${ARGN})
+  set(target gibbsflock_${name})
+  add_library(${target} MODULE ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${target} PRIVATE gibbsflock::gibbsflock ${ARG_LIBS})
+  if(NOT ARG_OUTPUT_DIR)
+    set(ARG_OUTPUT_DIR ${GIBBSFLOCK_PLUGIN_BUILD_DIR})
+  endif()
+  set_target_properties(${target} PROPERTIES
+    PREFIX "lib"
+    LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIR}
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON
+    INSTALL_RPATH "$ORIGIN/../..")
+  if(NOT ARG_OUTPUT_DIR STREQUAL GIBBSFLOCK_PLUGIN_BUILD_DIR)
+    return()
+  endif()
+  set_property(GLOBAL APPEND PROPERTY GIBBSFLOCK_PLUGIN_TARGETS ${target})
+  install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/gibbsflock/plugins)
+endfunction()

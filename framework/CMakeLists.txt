@@ -1,0 +1,53 @@
+# The host library: plugin registry, configuration, scene, world, simulator,
+# metrics and recorder. Plugins link against it for the interfaces' key functions.
+add_library(gibbsflock SHARED
+  src/plugin_base.cpp
+  src/params.cpp
+  src/config_tree.cpp
+  src/validate.cpp
+  src/registry.cpp
+  src/scene.cpp
+  src/world.cpp
+  src/simulator.cpp
+  src/metrics.cpp
+  src/recorder.cpp
+  src/run.cpp
+  src/batch.cpp
+  src/geometry.cpp
+  src/mean_field.cpp
+)
+add_library(gibbsflock::gibbsflock ALIAS gibbsflock)
+target_include_directories(gibbsflock PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(gibbsflock PUBLIC Eigen3::Eigen fcl Threads::Threads
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
+target_compile_definitions(gibbsflock PRIVATE
+  GIBBSFLOCK_BUILD_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
+  GIBBSFLOCK_INSTALL_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_INSTALL_DIR}"
+  GIBBSFLOCK_SOURCE_PRESET_DIR="${PROJECT_SOURCE_DIR}/scenarios/controllers"
+  GIBBSFLOCK_INSTALL_PRESET_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gibbsflock/scenarios/controllers"
+  GIBBSFLOCK_LIBDIR_NAME="${CMAKE_INSTALL_LIBDIR}"
+  GIBBSFLOCK_VERSION="${PROJECT_VERSION}")
+set_target_properties(gibbsflock PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+
+add_executable(gibbsflock_cli cli/main.cpp)
+set_target_properties(gibbsflock_cli PROPERTIES OUTPUT_NAME gibbsflock)
+target_link_libraries(gibbsflock_cli PRIVATE gibbsflock CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
+target_compile_definitions(gibbsflock_cli PRIVATE GIBBSFLOCK_VERSION="${PROJECT_VERSION}"
+  GIBBSFLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GIBBSFLOCK_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gibbsflock")
+
+install(TARGETS gibbsflock EXPORT gibbsflockTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS gibbsflock_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/gibbsflock DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT gibbsflockTargets NAMESPACE gibbsflock:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gibbsflock)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/gibbsflockConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/gibbsflockConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gibbsflock)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/gibbsflockConfigVersion.cmake COMPATIBILITY ExactVersion)
+install(FILES ${CMAKE_BINARY_DIR}/gibbsflockConfig.cmake ${CMAKE_BINARY_DIR}/gibbsflockConfigVersion.cmake
+  ${PROJECT_SOURCE_DIR}/cmake/GibbsflockPlugin.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gibbsflock)

@@ -1,0 +1,389 @@
+// The gibbsflock command line.
+//
+// Exit codes: 0 done; 2 invalid input (scene, preset, option); 3 a plugin
+// library could not be loaded; 4 a fault during the run (the result folder is
+// marked failed); 5 the output folder cannot be used.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "gibbsflock/batch.hpp"
+#include "gibbsflock/config.hpp"
+#include "gibbsflock/registry.hpp"
+#include "gibbsflock/run.hpp"
+#include "gibbsflock/scene.hpp"
+#include "gibbsflock/simulator.hpp"
+
+namespace fs = std::filesystem;
+using namespace gibbsflock;
+
+namespace {
+
+enum Exit { kOk = 0, kBadInput = 2, kPluginLoad = 3, kRunFault = 4, kOutput = 5, kFigures = 6 };
+
+struct Common {
+  std::vector<std::string> plugin_paths;
+};
+
+struct SceneArgs {
+  std::string file;
+  std::string controller;
+  std::vector<std::string> sets;
+  int64_t seed = -1;
+};
+
+void add_scene_args(CLI::App* cmd, SceneArgs& a) {
+  cmd->add_option("scene", a.file, "scene YAML file")->required();
+  cmd->add_option("--controller", a.controller, "controller preset for every group (e.g. grf_heuristic)");
+  cmd->add_option("--set", a.sets, "override PATH=VALUE (e.g. groups.*.controller.sampler.k_u=0.3); repeatable")
+      ->take_all();
+  cmd->add_option("--seed", a.seed, "seed (overrides the scene's)")->check(CLI::NonNegativeNumber);
+}
+
+SceneOptions scene_options(const SceneArgs& a) {
+  SceneOptions o;
+  o.controller = a.controller;
+  for (const auto& s : a.sets) o.overrides.push_back(parse_override(s));
+  if (a.seed >= 0) o.seed = static_cast<uint64_t>(a.seed);
+  return o;
+}
+
+Registry make_registry(const Common& c) {
+  Registry r;
+  r.load_directories(Registry::default_search_path(c.plugin_paths));
+  return r;
+}
+
+int default_threads() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+std::string fmt(const nlohmann::json& v, int prec = 4) {
+  if (v.is_null()) return "-";
+  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_number_integer()) return std::to_string(v.get<int64_t>());
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, v.get<double>());
+  return buf;
+}
+
+void print_summary(const std::string& metrics, const std::string& out) {
+  const auto j = nlohmann::json::parse(metrics);
+  std::cout << "result: " << out << "\n";
+  std::cout << "success: " << fmt(j["success"]) << "   collision events: inter-robot "
+            << fmt(j["collisions"]["inter_robot"]["events"]) << ", static " << fmt(j["collisions"]["static"]["events"])
+            << ", dynamic " << fmt(j["collisions"]["dynamic"]["events"]) << ", arena "
+            << fmt(j["collisions"]["arena"]["events"]) << "\n";
+  const auto& o = j["overall"];
+  std::cout << "r_dev " << fmt(o["r_dev"]) << " m   u_avg " << fmt(o["u_avg"]) << " m/s^2   L_avg " << fmt(o["L_avg"], 2)
+            << " m   r_static_min " << fmt(o["r_static_min"]) << " m   r_dynamic_min " << fmt(o["r_dynamic_min"])
+            << " m   r_inter_min " << fmt(o["r_inter_min"]) << " m\n";
+  std::cout << "t_cal_avg " << fmt(j["timing"]["t_cal_avg"], 6) << " s/step   real-time factor "
+            << fmt(j["timing"]["real_time_factor"], 1) << "   candidates/robot-step "
+            << fmt(j["controller_stats"]["candidates_per_robot_step"], 1) << "   iterations/robot-step "
+            << fmt(j["controller_stats"]["iterations_per_robot_step"], 2) << "\n";
+}
+
+std::function<void(int64_t, int64_t)> progress_printer(bool quiet) {
+  if (quiet) return {};
+  const bool tty = isatty(STDERR_FILENO);
+  auto last = std::make_shared<int>(-1);
+  return [tty, last](int64_t k, int64_t n) {
+    const int pct = static_cast<int>(100 * k / std::max<int64_t>(1, n));
+    if (tty) {
+      if (pct == *last && k != n) return;
+      *last = pct;
+      const int width = 40, fill = pct * width / 100;
+      std::cerr << "\r[" << std::string(static_cast<size_t>(fill), '#') << std::string(static_cast<size_t>(width - fill), ' ')
+                << "] " << pct << "% step " << k << "/" << n << (k == n ? "\n" : "") << std::flush;
+    } else if (pct / 10 != *last / 10 || k == n) {
+      *last = pct;
+      std::cerr << "progress: " << pct << "% (step " << k << "/" << n << ")\n";
+    }
+  };
+}
+
+// The figure script: beside the sources, or in the installed share folder.
+std::string figure_script() {
+  for (const std::string& p : {std::string(GIBBSFLOCK_SOURCE_DIR) + "/scripts/figures.py",
+                               std::string(GIBBSFLOCK_SHARE_DIR) + "/scripts/figures.py"})
+    if (fs::exists(p)) return p;
+  return "";
+}
+
+int make_figures(const std::string& dir) {
+  const std::string script = figure_script();
+  if (script.empty()) {
+    std::cerr << "error: scripts/figures.py not found; no figures written (use --no-figures to skip)\n";
+    return kFigures;
+  }
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir + "'";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    std::cerr << "error: the figure script failed (" << cmd << "); the metrics are complete, the figures are not\n";
+    return kFigures;
+  }
+  std::cout << "figures: " << dir << "/fig_*.png\n";
+  return kOk;
+}
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string part;
+  while (std::getline(ss, part, ','))
+    if (!part.empty()) out.push_back(part);
+  return out;
+}
+
+std::function<void(size_t, size_t)> batch_progress(bool quiet) {
+  if (quiet) return {};
+  return [](size_t d, size_t n) { std::cerr << "runs: " << d << "/" << n << " done\n"; };
+}
+
+int report(const std::exception& e, int code) {
+  std::cerr << "error: " << e.what() << "\n";
+  return code;
+}
+
+int describe_plugins(const Registry& reg, const std::string& only) {
+  bool found = false;
+  for (const PluginInfo* p : reg.all()) {
+    if (!only.empty() && p->type != only) continue;
+    found = true;
+    std::cout << p->kind << " " << p->type << " - " << p->summary << "\n    library: " << p->library_path << "\n";
+    std::function<void(const std::vector<ParamSpec>&, int)> dump = [&](const std::vector<ParamSpec>& specs, int depth) {
+      for (const auto& s : specs) {
+        std::cout << std::string(static_cast<size_t>(4 + 2 * depth), ' ') << s.name << " (" << to_string(s.type);
+        if (!s.unit.empty()) std::cout << ", " << s.unit;
+        if (!s.plugin_kind.empty()) std::cout << ", kind " << s.plugin_kind;
+        std::cout << ") default " << s.default_str();
+        const std::string b = s.bounds_str();
+        if (!b.empty()) std::cout << " " << b;
+        std::cout << ": " << s.doc << "\n";
+        if (!s.fields.empty()) dump(s.fields, depth + 1);
+      }
+    };
+    if (p->parameters.empty()) std::cout << "    (no parameters)\n";
+    dump(p->parameters, 0);
+  }
+  if (!found) {
+    std::cerr << "error: no plugin of type '" << only << "'\n";
+    return kBadInput;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"gibbsflock: multi-robot flocking in congested places (GRF predictive control and baselines)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("gibbsflock ") + GIBBSFLOCK_VERSION);
+  Common common;
+  app.add_option("--plugin-path", common.plugin_paths, "extra plugin folder, searched first; repeatable");
+  app.footer(
+      "Exit codes: 0 done, 2 invalid input, 3 plugin library not loadable, 4 fault during the run, 5 output folder "
+      "unusable, 6 figures could not be made (the metrics are complete).");
+
+  SceneArgs run_args;
+  std::string out_dir;
+  bool force = false, quiet = false;
+  int threads = default_threads();
+  CLI::App* run = app.add_subcommand("run", "run a scene and write metrics.json, trajectory.csv and config.yaml");
+  add_scene_args(run, run_args);
+  run->add_option("--out", out_dir, "result folder (default results/<scene>[-<controller>]-seed<N>)");
+  run->add_flag("--force", force, "replace an existing result folder");
+  run->add_option("--threads", threads, "threads across robots (default: all cores)")->check(CLI::PositiveNumber);
+  run->add_flag("--quiet", quiet, "no progress output");
+
+  std::string sweep;
+  std::string run_seeds;
+  bool run_figures = false;
+  run->add_option("--sweep", sweep, "PATH=V1,V2,...: one run per value (and per seed of --seeds); writes sweep.json/.md");
+  run->add_option("--seeds", run_seeds, "with --sweep: seeds, e.g. 1-5 (default: the scene's)");
+  run->add_flag("--figures", run_figures, "write the figures (scripts/figures.py) into the result folder");
+
+  SceneArgs cmp_args;
+  std::string cmp_controllers, cmp_seeds = "1", cmp_out;
+  bool cmp_force = false, cmp_quiet = false, cmp_no_figures = false;
+  int cmp_parallel = default_threads();
+  CLI::App* compare = app.add_subcommand("compare", "run several controllers on the same scene and seeds, side by side");
+  add_scene_args(compare, cmp_args);
+  compare->add_option("--controllers", cmp_controllers, "comma-separated presets, e.g. grf_heuristic,olfati_saber")->required();
+  compare->add_option("--seeds", cmp_seeds, "seeds, e.g. 1-10 or 1,3,5 (default 1)");
+  compare->add_option("--out", cmp_out, "comparison folder (default results/compare-<scene>)");
+  compare->add_option("--threads", cmp_parallel, "runs in parallel (each run single-threaded)")->check(CLI::PositiveNumber);
+  compare->add_flag("--force", cmp_force, "replace existing result folders");
+  compare->add_flag("--quiet", cmp_quiet, "no progress output");
+  compare->add_flag("--no-figures", cmp_no_figures, "skip the figures");
+
+  std::string describe;
+  CLI::App* plugins = app.add_subcommand("plugins", "list the plugins found, with their parameters");
+  plugins->add_option("--describe", describe, "show one plugin type only");
+
+  SceneArgs val_args;
+  CLI::App* validate = app.add_subcommand("validate", "check a scene (or a controller preset) without running it");
+  add_scene_args(validate, val_args);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kBadInput;
+  }
+
+  Registry registry;
+  try {
+    registry = make_registry(common);
+  } catch (const PluginLoadError& e) {
+    return report(e, kPluginLoad);
+  }
+
+  try {
+    for (const auto& [lib, why] : registry.load_failures()) std::cerr << "warning: " << why << "\n";
+    if (*plugins) return describe_plugins(registry, describe);
+
+    if (*validate) {
+      const ConfigNode top = load_yaml_file(val_args.file);
+      if (top.is_map() && top.get("type") && !top.get("groups")) {
+        validate_plugin(top, "controller", registry, "");
+        std::cout << "OK " << val_args.file << " (controller preset)\n";
+        return kOk;
+      }
+      const LoadedScene scene = load_scene(val_args.file, scene_options(val_args), registry);
+      Simulation sim(scene, registry, 1);  // builds obstacles, references, controllers and checks the start
+      std::cout << "OK " << val_args.file << " (" << sim.robot_count() << " robots, " << sim.groups().size()
+                << " groups, " << sim.world().shapes().size() << " static shapes, " << sim.total_steps() << " steps)\n";
+      return kOk;
+    }
+
+    if (*compare) {
+      const auto controllers = split_list(cmp_controllers);
+      if (controllers.empty()) throw ConfigError(SourceLoc{"--controllers", 0, 0}, "", "no controller given");
+      for (size_t a = 0; a < controllers.size(); ++a)
+        for (size_t b = a + 1; b < controllers.size(); ++b)
+          if (controllers[a] == controllers[b])
+            throw ConfigError(SourceLoc{"--controllers", 0, 0}, "", "controller '" + controllers[a] + "' is listed twice");
+      const auto seeds = parse_seeds(cmp_seeds);
+      std::vector<BatchJob> jobs;
+      std::string scene_name;
+      for (const auto& c : controllers)
+        for (uint64_t seed : seeds) {
+          SceneArgs a = cmp_args;
+          a.controller = c;
+          a.seed = static_cast<int64_t>(seed);
+          BatchJob job{load_scene(a.file, scene_options(a), registry), ""};
+          scene_name = job.scene.params.get_string("name");
+          jobs.push_back(std::move(job));
+        }
+      if (cmp_out.empty()) cmp_out = "results/compare-" + scene_name;
+      prepare_output_dir(cmp_out, cmp_force);
+      ComparisonInput in;
+      in.scene_name = scene_name;
+      in.seeds = seeds;
+      in.controllers = controllers;
+      size_t k = 0;
+      for (const auto& c : controllers) {
+        in.dirs.emplace_back();
+        for (uint64_t seed : seeds) {
+          const std::string rel = c + "/seed" + std::to_string(seed);
+          jobs[k++].out_dir = (fs::path(cmp_out) / rel).string();
+          in.dirs.back().push_back(rel);
+        }
+      }
+      const auto results = run_batch(jobs, registry, cmp_parallel, cmp_force, batch_progress(cmp_quiet));
+      k = 0;
+      for (size_t c = 0; c < controllers.size(); ++c) {
+        in.results.emplace_back();
+        for (size_t s = 0; s < seeds.size(); ++s) in.results.back().push_back(results[k++]);
+      }
+      write_comparison(cmp_out, in);
+      std::ifstream md(fs::path(cmp_out) / "comparison.md");
+      std::cout << md.rdbuf() << "\ncomparison: " << cmp_out << "/comparison.json, comparison.md\n";
+      return cmp_no_figures ? kOk : make_figures(cmp_out);
+    }
+
+    if (*run && !sweep.empty()) {
+      const auto eq = sweep.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw ConfigError(SourceLoc{"--sweep " + sweep, 0, 0}, "", "expected PATH=V1,V2,...");
+      const std::string path = sweep.substr(0, eq);
+      const auto values = split_list(sweep.substr(eq + 1));
+      if (values.empty()) throw ConfigError(SourceLoc{"--sweep " + sweep, 0, 0}, "", "no values given");
+      std::vector<uint64_t> seeds;
+      if (!run_seeds.empty()) seeds = parse_seeds(run_seeds);
+      std::vector<BatchJob> jobs;
+      SweepInput in;
+      in.parameter = path;
+      in.values = values;
+      for (const auto& v : values) {
+        in.dirs.emplace_back();
+        const std::vector<uint64_t> ss = seeds.empty() ? std::vector<uint64_t>{0} : seeds;
+        for (uint64_t seed : ss) {
+          SceneArgs a = run_args;
+          a.sets.push_back(path + "=" + v);
+          if (!seeds.empty()) a.seed = static_cast<int64_t>(seed);
+          BatchJob job{load_scene(a.file, scene_options(a), registry), ""};
+          in.scene_name = job.scene.params.get_string("name");
+          if (in.seeds.size() < ss.size()) in.seeds.push_back(static_cast<uint64_t>(job.scene.params.get_int("seed")));
+          jobs.push_back(std::move(job));
+        }
+      }
+      if (out_dir.empty()) out_dir = "results/sweep-" + in.scene_name;
+      prepare_output_dir(out_dir, force);
+      size_t k = 0;
+      for (size_t v = 0; v < values.size(); ++v)
+        for (uint64_t seed : in.seeds) {
+          const std::string rel = "value" + std::to_string(v) + "/seed" + std::to_string(seed);
+          jobs[k++].out_dir = (fs::path(out_dir) / rel).string();
+          in.dirs[v].push_back(rel);
+        }
+      const auto results = run_batch(jobs, registry, threads, force, batch_progress(quiet));
+      k = 0;
+      for (size_t v = 0; v < values.size(); ++v) {
+        in.results.emplace_back();
+        for (size_t s = 0; s < in.seeds.size(); ++s) in.results.back().push_back(results[k++]);
+      }
+      write_sweep(out_dir, in);
+      std::ifstream md(fs::path(out_dir) / "sweep.md");
+      std::cout << md.rdbuf() << "\nsweep: " << out_dir << "/sweep.json, sweep.md\n";
+      return run_figures ? make_figures(out_dir) : kOk;
+    }
+
+    if (*run) {
+      const LoadedScene scene = load_scene(run_args.file, scene_options(run_args), registry);
+      if (out_dir.empty()) {
+        out_dir = "results/" + scene.params.get_string("name") +
+                  (run_args.controller.empty() ? "" : "-" + run_args.controller) + "-seed" +
+                  std::to_string(scene.params.get_int("seed"));
+      }
+      RunOptions opts;
+      opts.out_dir = out_dir;
+      opts.force = force;
+      opts.threads = threads;
+      opts.progress = progress_printer(quiet);
+      const RunResult r = run_scene(scene, registry, opts);
+      print_summary(r.metrics_json, r.out_dir);
+      return run_figures ? make_figures(r.out_dir) : kOk;
+    }
+  } catch (const ConfigError& e) {
+    return report(e, kBadInput);
+  } catch (const PluginLoadError& e) {
+    return report(e, kPluginLoad);
+  } catch (const OutputError& e) {
+    return report(e, kOutput);
+  } catch (const RunError& e) {
+    return report(e, kRunFault);
+  } catch (const RunErrorInBatch& e) {
+    return report(e, kRunFault);
+  } catch (const std::exception& e) {
+    return report(e, kRunFault);
+  }
+  return kOk;
+}

@@ -1,0 +1,69 @@
+// Obstacle sources and the static world the host builds from them.
+#pragma once
+#include <fcl/geometry/collision_geometry.h>
+#include <fcl/math/geometry.h>
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "gibbsflock/plugin.hpp"
+
+namespace gibbsflock {
+
+// One convex static piece (a box, a cylinder, a door-frame box). The host puts
+// its FCL geometry in a broadphase manager for culling and asks the shape for
+// the exact closest surface point (FCL's narrowphase points are unreliable in
+// penetration; see docs/architecture.md).
+class StaticShape {
+ public:
+  virtual ~StaticShape();
+  // Closest point on the surface; for a point inside, the nearest surface point.
+  virtual Vec3 closest_point(const Vec3& p) const = 0;
+  virtual bool contains(const Vec3& p) const = 0;
+  virtual std::shared_ptr<fcl::CollisionGeometryd> geometry() const = 0;
+  virtual fcl::Transform3d pose() const = 0;
+  // JSON object describing the shape for figures, e.g. {"shape":"box",...}.
+  virtual std::string describe() const = 0;
+};
+
+// A passage through a wall that a reference planner may be asked to use.
+struct Opening {
+  std::string tag;
+  Vec3 center = Vec3::Zero();
+  Vec3 normal = Vec3::UnitX();  // across the wall
+  Vec3 width_axis = Vec3::UnitY();
+  double width = 1.0;
+  double height = 1.0;
+  double wall_thickness = 0.1;
+};
+
+class ObstacleSource : public Plugin {
+ public:
+  static constexpr const char* kKind = "obstacle";
+  virtual std::vector<std::shared_ptr<const StaticShape>> static_shapes() const { return {}; }
+  virtual std::vector<Opening> openings() const { return {}; }
+  // Dynamic obstacles (spheres that are not robots).
+  virtual int dynamic_count() const { return 0; }
+  // Writes the state of every dynamic obstacle at time t (out.size() == dynamic_count()).
+  virtual void dynamic_states(double t, std::span<BetaPoint> out) const { (void)t, (void)out; }
+  // JSON array of shape descriptions for figures (static and dynamic).
+  virtual std::string describe() const { return "[]"; }
+};
+
+// The static obstacles of a scene, as the host holds them.
+class World {
+ public:
+  virtual ~World();
+  // Appends one beta-point (closest surface point) per shape whose surface is within `range` of p.
+  virtual void static_points(const Vec3& p, double range, std::vector<BetaPoint>& out) const = 0;
+  // Signed distance to the nearest static surface (negative inside a shape; +inf if none).
+  virtual double clearance(const Vec3& p) const = 0;
+  virtual const std::vector<std::shared_ptr<const StaticShape>>& shapes() const = 0;
+  virtual const std::vector<Opening>& openings() const = 0;
+  virtual Vec3 arena_min() const = 0;
+  virtual Vec3 arena_max() const = 0;
+};
+
+}  // namespace gibbsflock

@@ -1,0 +1,146 @@
+// Declared parameters and their validated values.
+//
+// Every plugin declares its parameters as a list of ParamSpec (name, default,
+// unit, bounds, one-line doc). The host validates YAML against these
+// declarations, so plugins never see YAML and never read an undeclared key.
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "gibbsflock/types.hpp"
+
+namespace gibbsflock {
+
+// Where a value came from: a YAML file position or a command-line override.
+struct SourceLoc {
+  std::string file;  // file path, or "--set" for overrides
+  int line = 0;      // 1-based, 0 if unknown
+  int column = 0;    // 1-based
+  std::string str() const;
+};
+
+// A user-facing configuration error: "file:line:col: path: message".
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(const SourceLoc& loc, const std::string& path, const std::string& message);
+  const SourceLoc& loc() const { return loc_; }
+  const std::string& path() const { return path_; }
+  const std::string& bare_message() const { return message_; }
+
+ private:
+  SourceLoc loc_;
+  std::string path_;
+  std::string message_;
+};
+
+enum class ParamType {
+  Bool,
+  Int,
+  Double,
+  String,
+  Choice,      // a string from a fixed list
+  Vector,      // list of doubles (optionally of fixed size)
+  Points,      // list of fixed-size double vectors, e.g. waypoints
+  Section,     // a mapping with its own declared fields
+  Records,     // a list of Sections
+  Plugin,      // a nested plugin entry {type: ..., ...}
+  PluginList,  // a list of plugin entries
+};
+const char* to_string(ParamType t);
+
+struct Params;
+struct PluginEntry;
+
+struct Value {
+  ParamType type = ParamType::Double;
+  bool b = false;
+  int64_t i = 0;
+  double d = 0.0;
+  std::string s;
+  std::vector<double> vec;
+  std::vector<std::vector<double>> points;
+  std::vector<Params> records;   // Section: exactly one; Records: any number
+  std::vector<PluginEntry> plugins;  // Plugin: exactly one; PluginList: any number
+  SourceLoc loc;
+  bool defaulted = false;  // filled in from the declaration
+};
+
+struct ParamSpec {
+  std::string name;
+  ParamType type = ParamType::Double;
+  std::string unit;   // "" for dimensionless
+  std::string doc;    // one line
+  bool required = false;
+  Value default_value;  // used when !required and the key is absent
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+  bool lower_open = false;  // lower bound excluded
+  bool upper_open = false;
+  int size = -1;  // Vector: fixed length; Points: length of each point (-1: any)
+  std::vector<std::string> choices;  // Choice
+  std::vector<ParamSpec> fields;     // Section / Records
+  std::string plugin_kind;           // Plugin / PluginList
+  bool tunable = true;               // numeric and meaningful to tune
+
+  // Builders (the declarations read like a table).
+  static ParamSpec real(std::string name, double def, std::string unit, double lo, double hi, std::string doc);
+  static ParamSpec positive(std::string name, double def, std::string unit, std::string doc);  // (0, inf)
+  static ParamSpec integer(std::string name, int64_t def, int64_t lo, int64_t hi, std::string doc);
+  static ParamSpec boolean(std::string name, bool def, std::string doc);
+  static ParamSpec string(std::string name, std::string def, std::string doc);
+  static ParamSpec choice(std::string name, std::string def, std::vector<std::string> choices, std::string doc);
+  static ParamSpec vector(std::string name, std::vector<double> def, int size, std::string unit, std::string doc);
+  static ParamSpec point_list(std::string name, int size, std::string unit, std::string doc);
+  static ParamSpec section(std::string name, std::vector<ParamSpec> fields, std::string doc);
+  static ParamSpec records(std::string name, std::vector<ParamSpec> fields, std::string doc);
+  static ParamSpec plugin(std::string name, std::string kind, std::string doc);
+  static ParamSpec plugin_list(std::string name, std::string kind, std::string doc);
+
+  ParamSpec& make_required() { required = true; return *this; }
+  ParamSpec& open_lower() { lower_open = true; return *this; }
+  ParamSpec& open_upper() { upper_open = true; return *this; }
+  ParamSpec& not_tunable() { tunable = false; return *this; }
+  std::string bounds_str() const;
+  std::string default_str() const;
+};
+
+// Validated values of one plugin entry or section, in declaration order.
+struct Params {
+  std::vector<std::pair<std::string, Value>> items;
+  SourceLoc loc;
+  std::string path;  // YAML path, e.g. groups.purple.controller.energies.inter_robot
+
+  const Value* find(const std::string& name) const;
+  const Value& at(const std::string& name) const;  // throws std::logic_error if undeclared
+  double get_double(const std::string& name) const;
+  int64_t get_int(const std::string& name) const;
+  bool get_bool(const std::string& name) const;
+  const std::string& get_string(const std::string& name) const;  // String or Choice
+  const std::vector<double>& get_vector(const std::string& name) const;
+  Vec3 get_vec3(const std::string& name) const;
+  const std::vector<std::vector<double>>& get_points(const std::string& name) const;
+  const Params& get_section(const std::string& name) const;
+  const std::vector<Params>& get_records(const std::string& name) const;
+  const PluginEntry& get_plugin(const std::string& name) const;
+  const std::vector<PluginEntry>& get_plugins(const std::string& name) const;
+  // A ConfigError located at this entry's key `name` (for cross-field checks).
+  [[noreturn]] void fail(const std::string& name, const std::string& message) const;
+};
+
+// A plugin entry as written in YAML: `{type: T, name: N, <params>...}`.
+struct PluginEntry {
+  std::string kind;
+  std::string type;
+  std::string name;  // instance name; defaults to the type
+  std::string library;  // optional explicit library path (resolved against the YAML file)
+  Params params;
+  SourceLoc loc;
+};
+
+}  // namespace gibbsflock

@@ -1,0 +1,78 @@
+// The plugin registry: finds plugin libraries, checks their manifest, and
+// creates objects by (kind, type).
+#pragma once
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "gibbsflock/plugin.hpp"
+
+namespace gibbsflock {
+
+class PluginLoadError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct PluginInfo {
+  std::string kind;
+  std::string type;
+  std::string summary;
+  std::string library_path;
+  std::vector<ParamSpec> parameters;
+  const FactoryEntry* entry = nullptr;
+  std::shared_ptr<const void> library;  // the dlopen handle, shared by every object
+};
+
+class Registry {
+ public:
+  // Search order: explicit paths (--plugin-path), GIBBSFLOCK_PLUGIN_PATH
+  // (colon separated), the build tree's plugin folder, the install prefix's.
+  // The current directory is never searched implicitly.
+  static std::vector<std::string> default_search_path(const std::vector<std::string>& explicit_paths);
+
+  // Loads every libgibbsflock_*.so in the folders, in order. A file name seen
+  // in an earlier folder shadows later ones; the same type from two libraries
+  // is refused naming both (throws). A library that fails its handshake is
+  // recorded in load_failures().
+  void load_directories(const std::vector<std::string>& dirs);
+  // Loads one library file; throws PluginLoadError with the reason.
+  void load_library(const std::string& path);
+
+  const PluginInfo* find(const std::string& kind, const std::string& type) const;
+  // Throws ConfigError listing the known types of that kind.
+  const PluginInfo& require(const std::string& kind, const std::string& type, const SourceLoc& loc,
+                            const std::string& path) const;
+  std::vector<const PluginInfo*> all() const;
+  std::vector<std::string> types_of(const std::string& kind) const;
+  const std::vector<std::string>& searched_directories() const { return searched_; }
+  // Libraries found while scanning folders that could not be loaded (path, reason).
+  // They do not stop other plugins from loading, but every "unknown type" error lists them.
+  const std::vector<std::pair<std::string, std::string>>& load_failures() const { return failures_; }
+
+  // Creates an unconfigured object.
+  Owned<Plugin> instantiate(const PluginInfo& info) const;
+
+ private:
+  std::map<std::pair<std::string, std::string>, PluginInfo> plugins_;
+  std::map<std::string, std::string> loaded_files_;  // file name -> path
+  std::vector<std::string> searched_;
+  std::vector<std::pair<std::string, std::string>> failures_;
+};
+
+// The host's build context: creates nested plugins through the registry and
+// configures them with their validated parameters.
+class HostBuildContext : public BuildContext {
+ public:
+  HostBuildContext(const Registry& registry, SceneInfo scene) : registry_(registry), scene_(std::move(scene)) {}
+  const SceneInfo& scene() const override { return scene_; }
+  Owned<Plugin> create_plugin(const PluginEntry& entry) const override;
+
+ private:
+  const Registry& registry_;
+  SceneInfo scene_;
+};
+
+}  // namespace gibbsflock

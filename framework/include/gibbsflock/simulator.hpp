@@ -1,0 +1,165 @@
+// The simulator: synchronous steps of the double integrator, perception, and
+// the metric accumulators. It knows interfaces only: no potential, sampler,
+// obstacle shape or control law.
+#pragma once
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "gibbsflock/controller.hpp"
+#include "gibbsflock/obstacle.hpp"
+#include "gibbsflock/reference.hpp"
+#include "gibbsflock/registry.hpp"
+#include "gibbsflock/scene.hpp"
+
+namespace gibbsflock {
+
+// A fault during a run (a plugin threw, returned NaN/inf, a state became non-finite).
+class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One step of the plant: saturate |u| <= u_max, then v+ = v + dt u scaled to
+// |v+| <= v_max; the position moves with the acceleration actually applied,
+// u_applied = (v+ - v)/dt, so p and v stay consistent.
+struct PlantStep {
+  RobotState next;
+  Vec3 u_saturated;
+  Vec3 u_applied;
+};
+PlantStep plant_step(const RobotState& x, const Vec3& u, double dt, double u_max, double v_max);
+
+struct GroupRuntime {
+  std::string name;
+  int first = 0;  // index of its first robot
+  int count = 0;
+  Vec3 start = Vec3::Zero();
+  Vec3 goal = Vec3::Zero();
+  std::string controller_type;
+  Owned<Reference> reference;
+};
+
+// Per-rule safety bookkeeping: robot-steps in violation and onsets per robot.
+struct RuleCount {
+  int64_t robot_steps = 0;
+  int64_t events = 0;
+  double min_distance = std::numeric_limits<double>::infinity();
+};
+
+struct RobotMetrics {
+  double L = 0.0;
+  double sum_u_cmd = 0.0;
+  double sum_u_applied = 0.0;
+  double r_inter_min = std::numeric_limits<double>::infinity();
+  double r_static_min = std::numeric_limits<double>::infinity();
+  double r_dynamic_min = std::numeric_limits<double>::infinity();
+  bool in_violation[4] = {false, false, false, false};
+};
+
+struct GroupMetrics {
+  double sum_r_dev = 0.0;
+  double sum_centroid_dev = 0.0;
+  double sum_steady_nn = 0.0;
+  int64_t steady_samples = 0;
+  double time_to_goal = -1.0;
+};
+
+class Simulation {
+ public:
+  enum Rule { kInterRobot = 0, kStatic = 1, kDynamic = 2, kArena = 3 };
+
+  // Builds obstacles, the world, references and one controller per robot.
+  Simulation(const LoadedScene& scene, const Registry& registry, int threads);
+  ~Simulation();
+
+  // Computes every control from the current snapshot, then integrates all robots.
+  void step();
+  // Evaluates metrics on the current state (called by step() before control; call once more at the end).
+  void finish();
+
+  int64_t step_index() const { return step_; }
+  int64_t total_steps() const { return total_steps_; }
+  double time() const { return static_cast<double>(step_) * dt_; }
+  double dt() const { return dt_; }
+  int robot_count() const { return static_cast<int>(states_.size()); }
+  const std::vector<RobotState>& states() const { return states_; }
+  const std::vector<Vec3>& u_cmd() const { return u_cmd_; }
+  const std::vector<Vec3>& u_applied() const { return u_applied_; }
+  const std::vector<int>& robot_group() const { return group_of_; }
+  const std::vector<GroupRuntime>& groups() const { return groups_; }
+  const World& world() const { return *world_; }
+  const Limits& limits() const { return limits_; }
+  int threads() const { return threads_; }
+
+  // Runs perception on the current state (step() does this itself).
+  void sense() { perceive(); }
+  // What robot i perceived at the last perception: same-group neighbours (by
+  // index) and beta-points (static closest points, other-group robots, moving obstacles).
+  const std::vector<int>& neighbours(int i) const { return neighbours_[static_cast<size_t>(i)]; }
+  std::span<const BetaPoint> perceived(int i) const {
+    return {obstacles_[static_cast<size_t>(i)].data(), obstacles_[static_cast<size_t>(i)].size()};
+  }
+
+  // Metrics as JSON (call after finish()).
+  std::string metrics_json(double wall_seconds) const;
+  // Obstacles and openings as JSON, for figures.
+  std::string scene_geometry_json() const;
+
+ private:
+  void perceive();
+  void control();
+  void integrate();
+  void accumulate_metrics();
+
+  const Registry& registry_;
+  std::string scene_name_;
+  uint64_t seed_ = 1;
+  double dt_ = 0.05;
+  int64_t step_ = 0;
+  int64_t total_steps_ = 0;
+  int threads_ = 1;
+  Limits limits_;
+  Vec3 arena_min_, arena_max_;
+  double centroid_tol_ = 0.3, robot_tol_ = 0.75, steady_tol_ = 0.02;
+
+  std::vector<Owned<ObstacleSource>> sources_;
+  std::vector<int> dynamic_offset_;  // per source: offset into dynamic_
+  std::vector<BetaPoint> dynamic_;   // moving obstacles at the current time
+  std::unique_ptr<World> world_;
+  std::vector<GroupRuntime> groups_;
+
+  std::vector<RobotState> states_;
+  std::vector<Vec3> u_cmd_, u_applied_, u_prev_;
+  std::vector<int> group_of_;
+  std::vector<Owned<Controller>> controllers_;
+
+  // Perception buffers, one per robot, reused every step.
+  std::vector<std::vector<int>> neighbours_;
+  std::vector<std::vector<BetaPoint>> obstacles_;
+  std::vector<std::vector<Agent>> cliques_;
+  std::vector<Agent> agents_;
+  std::vector<ControlReport> reports_;
+  std::vector<double> compute_seconds_;
+  std::vector<std::string> errors_;
+  std::vector<double> clearance_;
+
+  // Uniform grid for neighbour search (cell >= the largest perception radius).
+  double cell_ = 1.0;
+  Eigen::Vector3i cells_ = Eigen::Vector3i::Ones();
+  std::vector<int> cell_start_, cell_cursor_, cell_items_, robot_cell_;
+  int cell_index(const Vec3& p) const;
+
+  // Metric accumulators.
+  std::vector<RobotMetrics> robot_metrics_;
+  std::vector<GroupMetrics> group_metrics_;
+  RuleCount rules_[4];
+  int64_t metric_samples_ = 0;
+  int64_t control_steps_ = 0;
+  double sum_compute_ = 0.0, sum_control_wall_ = 0.0;
+  int64_t sum_candidates_ = 0, sum_iterations_ = 0, sum_energy_ = 0, max_iterations_ = 0;
+};
+
+}  // namespace gibbsflock

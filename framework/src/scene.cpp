@@ -1,0 +1,236 @@
+#include "gibbsflock/scene.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+
+#include "gibbsflock/registry.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gibbsflock {
+
+const std::vector<ParamSpec>& scene_schema() {
+  static const std::vector<ParamSpec> specs = [] {
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<ParamSpec> s;
+    s.push_back(ParamSpec::string("name", "", "scene name, used in result folders").make_required());
+    s.push_back(ParamSpec::integer("seed", 1, 0, std::numeric_limits<int64_t>::max(), "seed of every random draw (start jitter, sensing noise)"));
+    s.push_back(ParamSpec::section("time", {ParamSpec::positive("dt", 0.05, "s", "control and integration step"),
+                                            ParamSpec::positive("duration", 80.0, "s", "simulated time")},
+                                   "time stepping"));
+    s.push_back(ParamSpec::section(
+        "robot",
+        {ParamSpec::positive("radius", 0.12, "m", "r_c: robots are balls of this radius"),
+         ParamSpec::positive("v_max", 0.3, "m/s", "speed limit (the velocity is scaled, not clipped per axis)"),
+         ParamSpec::positive("u_max", 0.4, "m/s^2", "acceleration limit"),
+         ParamSpec::positive("sensing_radius", 0.4631, "m", "r_s: neighbours and static obstacles are seen within it")},
+        "robot model shared by every group"));
+    s.push_back(ParamSpec::section("arena",
+                                   {ParamSpec::vector("min", {}, 3, "m", "lower corner").make_required(),
+                                    ParamSpec::vector("max", {}, 3, "m", "upper corner").make_required()},
+                                   "the box robots must stay in").make_required());
+    s.push_back(ParamSpec::plugin_list("obstacles", "obstacle", "obstacle-source plugins"));
+    ParamSpec groups = ParamSpec::records(
+        "groups",
+        {ParamSpec::string("name", "", "group name (unique)").make_required(),
+         ParamSpec::integer("count", 4, 1, 100000, "robots in the group").make_required(),
+         ParamSpec::vector("start", {}, 3, "m", "centre of the start lattice").make_required(),
+         ParamSpec::positive("spacing", 0.421, "m", "lattice spacing of the start positions"),
+         ParamSpec::real("jitter", 0.05, "m", 0.0, inf, "seeded uniform jitter of start positions, per axis"),
+         ParamSpec::vector("goal", {}, 3, "m", "goal position (success is measured against it)").make_required(),
+         ParamSpec::plugin("reference", "reference", "the group's reference x_r(t)"),
+         ParamSpec::plugin("controller", "controller", "a preset name or an inline controller entry")},
+        "robot groups; groups do not communicate, each is a dynamic obstacle to the others");
+    groups.required = true;
+    s.push_back(groups);
+    s.push_back(ParamSpec::section(
+        "success",
+        {ParamSpec::positive("centroid_tolerance", 0.3, "m", "each group's centroid within this of its goal at the end"),
+         ParamSpec::positive("robot_tolerance", 0.75, "m", "every robot within this of its group's goal at the end")},
+        "the success rule (and no collision)"));
+    s.push_back(ParamSpec::section(
+        "output",
+        {ParamSpec::integer("record_every", 1, 1, 1000000, "write one trajectory row per robot every N steps")},
+        "what a run writes"));
+    s.push_back(ParamSpec::section(
+        "metrics",
+        {ParamSpec::positive("steady_velocity_tolerance", 0.02, "m/s",
+                             "a robot is in steady state when |v - v_r| is below this and it sees no obstacle")},
+        "metric settings"));
+    return s;
+  }();
+  return specs;
+}
+
+namespace {
+
+std::vector<std::string> preset_dirs(const std::string& scene_dir) {
+  std::vector<std::string> dirs;
+  if (!scene_dir.empty()) dirs.push_back((fs::path(scene_dir) / "controllers").string());
+  if (const char* env = std::getenv("GIBBSFLOCK_PRESET_PATH")) {
+    std::string s = env;
+    size_t start = 0;
+    while (true) {
+      const size_t c = s.find(':', start);
+      const std::string part = s.substr(start, c == std::string::npos ? std::string::npos : c - start);
+      if (!part.empty()) dirs.push_back(part);
+      if (c == std::string::npos) break;
+      start = c + 1;
+    }
+  }
+  dirs.emplace_back(GIBBSFLOCK_INSTALL_PRESET_DIR);
+  dirs.emplace_back(GIBBSFLOCK_SOURCE_PRESET_DIR);
+  return dirs;
+}
+
+void substitute_presets(ConfigNode& root, const std::string& scene_dir, std::vector<std::string>& used) {
+  ConfigNode* groups = root.get("groups");
+  if (!groups || !groups->is_seq()) return;
+  for (auto& g : groups->items) {
+    if (!g.is_map()) continue;
+    ConfigNode* c = g.get("controller");
+    if (!c || !c->is_scalar()) continue;
+    const std::string name = c->scalar;
+    const std::string file = find_preset(name, scene_dir);
+    if (file.empty()) {
+      const auto known = known_presets(scene_dir);
+      std::string msg = "unknown controller preset '" + name + "'";
+      const std::string hint = nearest_name(name, known);
+      if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
+      msg += " Known presets:";
+      for (const auto& k : known) msg += " " + k;
+      std::string gname = "?";
+      if (const ConfigNode* n = g.get("name"); n && n->is_scalar()) gname = n->scalar;
+      throw ConfigError(c->loc, "groups." + gname + ".controller", msg);
+    }
+    ConfigNode preset = load_yaml_file(file);
+    if (!preset.is_map()) throw ConfigError(preset.loc, "", "a controller preset must be a mapping with `type:`");
+    *c = std::move(preset);
+    used.push_back(file);
+  }
+}
+
+void load_declared_libraries(const ConfigNode& n, const std::string& dir, Registry& reg) {
+  if (n.is_map()) {
+    const ConfigNode* lib = n.get("library");
+    if (lib && lib->is_scalar() && n.get("type")) {
+      fs::path p(lib->scalar);
+      if (p.is_relative()) {
+        // Relative to the YAML file that wrote it, never the current directory.
+        const fs::path base = lib->loc.file.rfind("--set", 0) == 0 ? fs::path(dir) : fs::path(lib->loc.file).parent_path();
+        p = base / p;
+      }
+      try {
+        reg.load_library(fs::absolute(p).lexically_normal().string());
+      } catch (const PluginLoadError& e) {
+        throw ConfigError(lib->loc, "library", e.what());
+      }
+    }
+    for (const auto& [k, v] : n.entries) load_declared_libraries(v, dir, reg);
+  } else if (n.is_seq()) {
+    for (const auto& i : n.items) load_declared_libraries(i, dir, reg);
+  }
+}
+
+bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+}
+
+void check_scene(const Params& s) {
+  const Params& arena = s.get_section("arena");
+  const Vec3 lo = arena.get_vec3("min"), hi = arena.get_vec3("max");
+  if (!((hi.array() > lo.array()).all())) arena.fail("max", "arena max must exceed min on every axis");
+  const Params& time = s.get_section("time");
+  if (time.get_double("dt") > time.get_double("duration")) time.fail("dt", "dt is longer than the duration");
+  const Params& robot = s.get_section("robot");
+  if (robot.get_double("sensing_radius") <= 2 * robot.get_double("radius"))
+    robot.fail("sensing_radius", "sensing radius must exceed the robot diameter 2*radius, or collisions go unseen");
+  std::set<std::string> names;
+  for (const Params& g : s.get_records("groups")) {
+    const std::string& name = g.get_string("name");
+    if (name.empty()) g.fail("name", "a group name may not be empty");
+    if (!names.insert(name).second) g.fail("name", "duplicate group name '" + name + "'");
+    if (!inside(g.get_vec3("start"), lo, hi)) g.fail("start", "start is outside the arena");
+    if (!inside(g.get_vec3("goal"), lo, hi)) g.fail("goal", "goal is outside the arena");
+    if (g.get_double("spacing") <= 2 * robot.get_double("radius") + 2 * std::sqrt(3.0) * g.get_double("jitter"))
+      g.fail("spacing", "start spacing minus jitter leaves robots overlapping (need spacing > 2*radius + 2*sqrt(3)*jitter)");
+  }
+}
+
+LoadedScene finish(ConfigNode tree, const std::string& file, const std::string& dir, const SceneOptions& options,
+                   Registry& registry) {
+  LoadedScene out;
+  out.file = file;
+  out.dir = dir;
+  if (!tree.is_map()) throw ConfigError(tree.loc, "", "a scene must be a YAML mapping");
+  if (!options.controller.empty()) {
+    ConfigNode* groups = tree.get("groups");
+    if (groups && groups->is_seq())
+      for (auto& g : groups->items) {
+        if (!g.is_map()) continue;
+        ConfigNode name;
+        name.kind = ConfigNode::Kind::Scalar;
+        name.scalar = options.controller;
+        name.loc = SourceLoc{"--controller " + options.controller, 0, 0};
+        g.set("controller", name, name.loc);
+      }
+  }
+  substitute_presets(tree, dir, out.presets_used);
+  for (const auto& o : options.overrides) apply_override(tree, o);
+  substitute_presets(tree, dir, out.presets_used);
+  if (options.seed) {
+    ConfigNode seed;
+    seed.kind = ConfigNode::Kind::Scalar;
+    seed.scalar = std::to_string(*options.seed);
+    seed.loc = SourceLoc{"--seed", 0, 0};
+    tree.set("seed", seed, seed.loc);
+  }
+  load_declared_libraries(tree, dir, registry);
+  out.params = validate_section(tree, scene_schema(), registry, "");
+  check_scene(out.params);
+  out.tree = std::move(tree);
+  return out;
+}
+
+}  // namespace
+
+std::string find_preset(const std::string& name, const std::string& scene_dir) {
+  if (name.empty() || name.find('/') != std::string::npos || name.find("..") != std::string::npos) return "";
+  for (const auto& d : preset_dirs(scene_dir)) {
+    const fs::path p = fs::path(d) / (name + ".yaml");
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) return p.string();
+  }
+  return "";
+}
+
+std::vector<std::string> known_presets(const std::string& scene_dir) {
+  std::set<std::string> names;
+  for (const auto& d : preset_dirs(scene_dir)) {
+    std::error_code ec;
+    if (!fs::is_directory(d, ec)) continue;
+    for (const auto& e : fs::directory_iterator(d, ec))
+      if (e.path().extension() == ".yaml") names.insert(e.path().stem().string());
+  }
+  return {names.begin(), names.end()};
+}
+
+LoadedScene load_scene(const std::string& file, const SceneOptions& options, Registry& registry) {
+  ConfigNode tree = load_yaml_file(file);
+  const std::string dir = fs::path(file).parent_path().string();
+  return finish(std::move(tree), file, dir.empty() ? "." : dir, options, registry);
+}
+
+LoadedScene load_scene_text(const std::string& text, const std::string& origin, const std::string& dir,
+                            const SceneOptions& options, Registry& registry) {
+  return finish(parse_yaml_string(text, origin), origin, dir, options, registry);
+}
+
+std::string effective_config_yaml(const LoadedScene& scene) {
+  std::string header = "# effective configuration of " + scene.file + " (every default written out)\n";
+  for (const auto& p : scene.presets_used) header += "# preset: " + p + "\n";
+  return header + emit_params_yaml(scene.params);
+}
+
+}  // namespace gibbsflock

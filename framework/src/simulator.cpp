@@ -1,0 +1,445 @@
+#include "gibbsflock/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "gibbsflock/static_world.hpp"
+
+namespace gibbsflock {
+
+PlantStep plant_step(const RobotState& x, const Vec3& u, double dt, double u_max, double v_max) {
+  PlantStep s;
+  s.u_saturated = u;
+  const double un = u.norm();
+  if (un > u_max) s.u_saturated *= u_max / un;
+  Vec3 v_next = x.v + dt * s.u_saturated;
+  const double vn = v_next.norm();
+  if (vn > v_max) v_next *= v_max / vn;
+  s.u_applied = (v_next - x.v) / dt;
+  s.next.v = v_next;
+  s.next.p = x.p + dt * x.v + 0.5 * dt * dt * s.u_applied;
+  return s;
+}
+
+namespace {
+
+// Deterministic uniform draws in [0, 1) that do not depend on the standard
+// library's distribution implementation (splitmix64).
+struct SplitMix {
+  uint64_t s;
+  explicit SplitMix(uint64_t seed) : s(seed) {}
+  uint64_t next() {
+    uint64_t z = (s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+};
+
+bool finite(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+
+std::string where(const GroupRuntime& g, int robot, int64_t step, double t) {
+  std::ostringstream os;
+  os << "group " << g.name << ", robot " << robot << " (#" << (robot - g.first) << " of the group), step " << step
+     << " (t = " << t << " s)";
+  return os.str();
+}
+
+}  // namespace
+
+Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int threads)
+    : registry_(registry), threads_(std::max(1, threads)) {
+  const Params& s = scene.params;
+  scene_name_ = s.get_string("name");
+  seed_ = static_cast<uint64_t>(s.get_int("seed"));
+  const Params& time = s.get_section("time");
+  dt_ = time.get_double("dt");
+  total_steps_ = static_cast<int64_t>(std::llround(time.get_double("duration") / dt_));
+  const Params& robot = s.get_section("robot");
+  limits_ = Limits{robot.get_double("radius"), robot.get_double("v_max"), robot.get_double("u_max"),
+                   robot.get_double("sensing_radius")};
+  const Params& arena = s.get_section("arena");
+  arena_min_ = arena.get_vec3("min");
+  arena_max_ = arena.get_vec3("max");
+  const Params& success = s.get_section("success");
+  centroid_tol_ = success.get_double("centroid_tolerance");
+  robot_tol_ = success.get_double("robot_tolerance");
+  steady_tol_ = s.get_section("metrics").get_double("steady_velocity_tolerance");
+
+  SceneInfo info;
+  info.scene_name = scene_name_;
+  info.scene_dir = scene.dir;
+  info.seed = seed_;
+  info.dt = dt_;
+  info.duration = time.get_double("duration");
+  info.limits = limits_;
+  info.arena_min = arena_min_;
+  info.arena_max = arena_max_;
+
+  // Obstacles first: the world is what planners and start checks need.
+  HostBuildContext obstacle_ctx(registry, info);
+  std::vector<std::shared_ptr<const StaticShape>> shapes;
+  std::vector<Opening> openings;
+  double max_dynamic_radius = limits_.radius;
+  for (const PluginEntry& e : s.get_plugins("obstacles")) {
+    sources_.push_back(obstacle_ctx.create<ObstacleSource>(e));
+    auto& src = *sources_.back();
+    for (auto& sh : src.static_shapes()) shapes.push_back(sh);
+    for (auto& o : src.openings()) openings.push_back(o);
+    dynamic_offset_.push_back(static_cast<int>(dynamic_.size()));
+    dynamic_.resize(dynamic_.size() + static_cast<size_t>(src.dynamic_count()));
+  }
+  world_ = std::make_unique<StaticWorld>(std::move(shapes), std::move(openings), arena_min_, arena_max_);
+  info.world = world_.get();
+  for (size_t k = 0; k < sources_.size(); ++k) {
+    auto& src = *sources_[k];
+    const int n = src.dynamic_count();
+    if (n > 0) {
+      src.dynamic_states(0.0, std::span<BetaPoint>(dynamic_.data() + dynamic_offset_[k], static_cast<size_t>(n)));
+      for (int j = 0; j < n; ++j) max_dynamic_radius = std::max(max_dynamic_radius, dynamic_[dynamic_offset_[k] + j].radius);
+    }
+  }
+
+  // Groups: start lattice, reference, one controller per robot.
+  int gi = 0;
+  for (const Params& g : s.get_records("groups")) {
+    GroupRuntime rt;
+    rt.name = g.get_string("name");
+    rt.first = static_cast<int>(states_.size());
+    rt.count = static_cast<int>(g.get_int("count"));
+    rt.start = g.get_vec3("start");
+    rt.goal = g.get_vec3("goal");
+    SceneInfo ginfo = info;
+    ginfo.group = rt.name;
+    ginfo.group_index = gi;
+    ginfo.group_count = rt.count;
+    ginfo.start = rt.start;
+    ginfo.goal = rt.goal;
+    HostBuildContext ctx(registry, ginfo);
+    rt.reference = ctx.create<Reference>(g.get_plugin("reference"));
+    const PluginEntry& ce = g.get_plugin("controller");
+    rt.controller_type = ce.type;
+    // A square lattice in the horizontal plane, centred on the start point.
+    const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(rt.count))));
+    const double spacing = g.get_double("spacing"), jitter = g.get_double("jitter");
+    SplitMix rng(seed_ * 0x100000001B3ULL + static_cast<uint64_t>(gi) * 7919ULL + 17ULL);
+    for (int k = 0; k < rt.count; ++k) {
+      const int row = k / side, col = k % side;
+      const int rows = (rt.count + side - 1) / side;
+      Vec3 p = rt.start + Vec3((col - (side - 1) / 2.0) * spacing, (row - (rows - 1) / 2.0) * spacing, 0.0);
+      for (int a = 0; a < 3; ++a) p[a] += jitter * (2.0 * rng.uniform() - 1.0);
+      RobotState x;
+      x.p = p;
+      states_.push_back(x);
+      group_of_.push_back(gi);
+      controllers_.push_back(ctx.create<Controller>(ce));
+    }
+    groups_.push_back(std::move(rt));
+    ++gi;
+  }
+
+  const size_t n = states_.size();
+  // Start checks: inside the arena, outside obstacles, not overlapping.
+  for (size_t i = 0; i < n; ++i) {
+    const GroupRuntime& g = groups_[static_cast<size_t>(group_of_[i])];
+    const Vec3& p = states_[i].p;
+    const Params& gp = s.get_records("groups")[static_cast<size_t>(group_of_[i])];
+    if (!((p.array() >= arena_min_.array()).all() && (p.array() <= arena_max_.array()).all()))
+      gp.fail("start", "robot " + std::to_string(i - static_cast<size_t>(g.first)) + " of group " + g.name +
+                           " starts outside the arena; move the start or reduce count/spacing");
+    if (world_->clearance(p) <= limits_.radius)
+      gp.fail("start", "robot " + std::to_string(i - static_cast<size_t>(g.first)) + " of group " + g.name +
+                           " starts inside or touching an obstacle (clearance " + std::to_string(world_->clearance(p)) + " m)");
+    for (size_t j = 0; j < i; ++j)
+      if ((states_[j].p - p).norm() <= 2 * limits_.radius)
+        gp.fail("start", "robots " + std::to_string(j) + " and " + std::to_string(i) + " overlap at the start");
+    for (const BetaPoint& b : dynamic_)
+      if ((b.p - p).norm() <= limits_.radius + b.radius)
+        gp.fail("start", "robot " + std::to_string(i) + " starts inside a moving obstacle");
+  }
+
+  u_cmd_.assign(n, Vec3::Zero());
+  u_applied_.assign(n, Vec3::Zero());
+  u_prev_.assign(n, Vec3::Zero());
+  neighbours_.resize(n);
+  obstacles_.resize(n);
+  cliques_.resize(n);
+  agents_.resize(n);
+  reports_.resize(n);
+  compute_seconds_.assign(n, 0.0);
+  errors_.resize(n);
+  clearance_.assign(n, 0.0);
+  robot_metrics_.assign(n, RobotMetrics{});
+  group_metrics_.assign(groups_.size(), GroupMetrics{});
+  robot_cell_.assign(n, 0);
+  cell_items_.assign(n, 0);
+
+  cell_ = std::max(limits_.sensing_radius + max_dynamic_radius, 1e-3);
+  // The grid covers the arena plus a margin; robots outside fall in the border cells.
+  const Vec3 extent = arena_max_ - arena_min_;
+  for (int a = 0; a < 3; ++a) cells_[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / cell_)) + 2);
+  const int64_t total = static_cast<int64_t>(cells_[0]) * cells_[1] * cells_[2];
+  if (total > 50'000'000) throw ConfigError(s.get_section("arena").loc, "arena", "arena too large for the neighbour grid");
+  cell_start_.assign(static_cast<size_t>(total) + 1, 0);
+  cell_cursor_.assign(static_cast<size_t>(total), 0);
+}
+
+Simulation::~Simulation() {
+  // Controllers and references before the sources and world they may point to.
+  controllers_.clear();
+  groups_.clear();
+  world_.reset();
+  sources_.clear();
+}
+
+int Simulation::cell_index(const Vec3& p) const {
+  int idx[3];
+  for (int a = 0; a < 3; ++a) {
+    const int c = static_cast<int>(std::floor((p[a] - arena_min_[a]) / cell_)) + 1;
+    idx[a] = std::clamp(c, 0, cells_[a] - 1);
+  }
+  return (idx[2] * cells_[1] + idx[1]) * cells_[0] + idx[0];
+}
+
+void Simulation::perceive() {
+  const double t = time();
+  for (size_t k = 0; k < sources_.size(); ++k) {
+    const int n = sources_[k]->dynamic_count();
+    if (n == 0) continue;
+    try {
+      sources_[k]->dynamic_states(t, std::span<BetaPoint>(dynamic_.data() + dynamic_offset_[k], static_cast<size_t>(n)));
+    } catch (const std::exception& e) {
+      throw RunError("obstacle source '" + sources_[k]->instance_name() + "' failed at step " + std::to_string(step_) +
+                     ": " + e.what());
+    }
+    for (int j = 0; j < n; ++j) {
+      BetaPoint& b = dynamic_[static_cast<size_t>(dynamic_offset_[k] + j)];
+      b.dynamic = true;
+      b.source = static_cast<int32_t>(k);
+      if (!finite(b.p) || !finite(b.v) || !std::isfinite(b.radius))
+        throw RunError("obstacle source '" + sources_[k]->instance_name() + "' returned a non-finite state at step " +
+                       std::to_string(step_));
+    }
+  }
+  // Counting sort of robots into grid cells.
+  const int n = robot_count();
+  std::fill(cell_start_.begin(), cell_start_.end(), 0);
+  for (int i = 0; i < n; ++i) {
+    robot_cell_[static_cast<size_t>(i)] = cell_index(states_[static_cast<size_t>(i)].p);
+    ++cell_start_[static_cast<size_t>(robot_cell_[static_cast<size_t>(i)]) + 1];
+  }
+  for (size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+  // Fill in robot order so that each cell lists robots by increasing index.
+  std::copy(cell_start_.begin(), cell_start_.end() - 1, cell_cursor_.begin());
+  for (int i = 0; i < n; ++i)
+    cell_items_[static_cast<size_t>(cell_cursor_[static_cast<size_t>(robot_cell_[static_cast<size_t>(i)])]++)] = i;
+
+  const double rs = limits_.sensing_radius, rc = limits_.radius;
+  auto perceive_one = [&](int i) {
+    const size_t ui = static_cast<size_t>(i);
+    const Vec3& p = states_[ui].p;
+    auto& nb = neighbours_[ui];
+    auto& obs = obstacles_[ui];
+    nb.clear();
+    obs.clear();
+    world_->static_points(p, rs, obs);
+    const int c = robot_cell_[ui];
+    const int cx = c % cells_[0], cy = (c / cells_[0]) % cells_[1], cz = c / (cells_[0] * cells_[1]);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = cx + dx, y = cy + dy, z = cz + dz;
+          if (x < 0 || y < 0 || z < 0 || x >= cells_[0] || y >= cells_[1] || z >= cells_[2]) continue;
+          const size_t cc = static_cast<size_t>((z * cells_[1] + y) * cells_[0] + x);
+          for (int k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
+            const int j = cell_items_[static_cast<size_t>(k)];
+            if (j == i) continue;
+            const double d = (states_[static_cast<size_t>(j)].p - p).norm();
+            if (group_of_[static_cast<size_t>(j)] == group_of_[ui]) {
+              if (d <= rs) nb.push_back(j);
+            } else if (d <= rs + rc) {
+              BetaPoint b;
+              b.p = states_[static_cast<size_t>(j)].p;
+              b.v = states_[static_cast<size_t>(j)].v;
+              b.radius = rc;
+              b.dynamic = true;
+              b.source = -1;
+              obs.push_back(b);
+            }
+          }
+        }
+    for (const BetaPoint& b : dynamic_)
+      if ((b.p - p).norm() <= rs + b.radius) obs.push_back(b);
+    std::sort(nb.begin(), nb.end());  // canonical order: by robot index
+    clearance_[ui] = world_->clearance(p);
+  };
+  // Dynamic beta-points from other groups come in grid order; sort them by
+  // position so that the list does not depend on the grid layout.
+  auto canonical = [&](int i) {
+    auto& obs = obstacles_[static_cast<size_t>(i)];
+    std::stable_sort(obs.begin(), obs.end(), [](const BetaPoint& a, const BetaPoint& b) {
+      if (a.dynamic != b.dynamic) return !a.dynamic;
+      if (a.source != b.source) return a.source < b.source;
+      if (a.p.x() != b.p.x()) return a.p.x() < b.p.x();
+      if (a.p.y() != b.p.y()) return a.p.y() < b.p.y();
+      return a.p.z() < b.p.z();
+    });
+  };
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1)
+  for (int i = 0; i < n; ++i) {
+    perceive_one(i);
+    canonical(i);
+  }
+  for (int i = 0; i < n; ++i) {
+    const size_t ui = static_cast<size_t>(i);
+    agents_[ui].id = i;
+    agents_[ui].state = states_[ui];
+    agents_[ui].u_prev = u_prev_[ui];
+    agents_[ui].obstacles = std::span<const BetaPoint>(obstacles_[ui].data(), obstacles_[ui].size());
+  }
+}
+
+void Simulation::control() {
+  const int n = robot_count();
+  const double t = time();
+  const auto wall0 = std::chrono::steady_clock::now();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (threads_ > 1)
+  for (int i = 0; i < n; ++i) {
+    const size_t ui = static_cast<size_t>(i);
+    auto& clique = cliques_[ui];
+    clique.clear();
+    clique.push_back(agents_[ui]);
+    for (int j : neighbours_[ui]) clique.push_back(agents_[static_cast<size_t>(j)]);
+    Observation obs;
+    obs.t = t;
+    obs.dt = dt_;
+    obs.step = step_;
+    obs.limits = limits_;
+    obs.clique = std::span<const Agent>(clique.data(), clique.size());
+    obs.reference = groups_[static_cast<size_t>(group_of_[ui])].reference.get();
+    reports_[ui] = ControlReport{};
+    errors_[ui].clear();
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      u_cmd_[ui] = controllers_[ui]->compute(obs, reports_[ui]);
+      if (!finite(u_cmd_[ui])) errors_[ui] = "returned a non-finite control";
+    } catch (const std::exception& e) {
+      errors_[ui] = std::string("threw: ") + e.what();
+    } catch (...) {
+      errors_[ui] = "threw an unknown exception";
+    }
+    compute_seconds_[ui] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  sum_control_wall_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  for (int i = 0; i < n; ++i) {
+    const size_t ui = static_cast<size_t>(i);
+    if (!errors_[ui].empty()) {
+      const GroupRuntime& g = groups_[static_cast<size_t>(group_of_[ui])];
+      throw RunError("controller '" + controllers_[ui]->type_name() + "' " + errors_[ui] + " (" +
+                     where(g, i, step_, t) + ")");
+    }
+    sum_compute_ += compute_seconds_[ui];
+    sum_candidates_ += reports_[ui].candidates;
+    sum_iterations_ += reports_[ui].iterations;
+    sum_energy_ += reports_[ui].energy_evaluations;
+    max_iterations_ = std::max(max_iterations_, reports_[ui].iterations);
+  }
+  ++control_steps_;
+}
+
+void Simulation::integrate() {
+  const int n = robot_count();
+  for (int i = 0; i < n; ++i) {
+    const size_t ui = static_cast<size_t>(i);
+    const PlantStep s = plant_step(states_[ui], u_cmd_[ui], dt_, limits_.u_max, limits_.v_max);
+    robot_metrics_[ui].L += (s.next.p - states_[ui].p).norm();
+    robot_metrics_[ui].sum_u_cmd += s.u_saturated.norm();
+    robot_metrics_[ui].sum_u_applied += s.u_applied.norm();
+    u_cmd_[ui] = s.u_saturated;
+    u_applied_[ui] = s.u_applied;
+    u_prev_[ui] = s.u_applied;
+    states_[ui] = s.next;
+    if (!finite(s.next.p) || !finite(s.next.v)) {
+      const GroupRuntime& g = groups_[static_cast<size_t>(group_of_[ui])];
+      throw RunError("state became non-finite (" + where(g, i, step_ + 1, time() + dt_) + ")");
+    }
+  }
+}
+
+void Simulation::accumulate_metrics() {
+  const int n = robot_count();
+  const double t = time();
+  const double rc = limits_.radius;
+  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+    const GroupRuntime& g = groups_[gi];
+    const ReferenceSample ref = g.reference->sample(t);
+    GroupMetrics& gm = group_metrics_[gi];
+    Vec3 centroid = Vec3::Zero();
+    double dev = 0.0, worst = 0.0;
+    for (int k = 0; k < g.count; ++k) {
+      const size_t i = static_cast<size_t>(g.first + k);
+      centroid += states_[i].p;
+      dev += (states_[i].p - ref.p).norm();
+      worst = std::max(worst, (states_[i].p - g.goal).norm());
+      // Steady state: moving with the reference and no obstacle in sight.
+      if (!neighbours_[i].empty() && obstacles_[i].empty() && (states_[i].v - ref.v).norm() < steady_tol_) {
+        double nn = std::numeric_limits<double>::infinity();
+        for (int j : neighbours_[i]) nn = std::min(nn, (states_[static_cast<size_t>(j)].p - states_[i].p).norm());
+        gm.sum_steady_nn += nn;
+        ++gm.steady_samples;
+      }
+    }
+    centroid /= g.count;
+    gm.sum_r_dev += dev / g.count;
+    gm.sum_centroid_dev += (centroid - ref.p).norm();
+    if (gm.time_to_goal < 0 && (centroid - g.goal).norm() <= centroid_tol_ && worst <= robot_tol_) gm.time_to_goal = t;
+  }
+  for (int i = 0; i < n; ++i) {
+    const size_t ui = static_cast<size_t>(i);
+    RobotMetrics& m = robot_metrics_[ui];
+    const Vec3& p = states_[ui].p;
+    double inter = std::numeric_limits<double>::infinity();
+    for (int j : neighbours_[ui]) inter = std::min(inter, (states_[static_cast<size_t>(j)].p - p).norm());
+    double dyn = std::numeric_limits<double>::infinity();
+    bool dyn_violation = false;
+    for (const BetaPoint& b : obstacles_[ui])
+      if (b.dynamic) {
+        const double d = (b.p - p).norm();
+        dyn = std::min(dyn, d);
+        dyn_violation = dyn_violation || d <= rc + b.radius;
+      }
+    const double stat = clearance_[ui];
+    const bool outside = !((p.array() >= arena_min_.array()).all() && (p.array() <= arena_max_.array()).all());
+    m.r_inter_min = std::min(m.r_inter_min, inter);
+    m.r_dynamic_min = std::min(m.r_dynamic_min, dyn);
+    m.r_static_min = std::min(m.r_static_min, stat);
+    const bool viol[4] = {inter <= 2 * rc, stat <= rc, dyn_violation, outside};
+    const double dist[4] = {inter, stat, dyn, 0.0};
+    for (int r = 0; r < 4; ++r) {
+      if (r < 3) rules_[r].min_distance = std::min(rules_[r].min_distance, dist[r]);
+      if (viol[r]) {
+        ++rules_[r].robot_steps;
+        if (!m.in_violation[r]) ++rules_[r].events;
+      }
+      m.in_violation[r] = viol[r];
+    }
+  }
+  ++metric_samples_;
+}
+
+void Simulation::step() {
+  perceive();
+  accumulate_metrics();
+  control();
+  integrate();
+  ++step_;
+}
+
+void Simulation::finish() {
+  perceive();
+  accumulate_metrics();
+}
+
+}  // namespace gibbsflock

@@ -1,0 +1,5 @@
+# Every .cpp in these folders is one plugin, built as lib gibbsflock_<file>.so.
+# Plugins that need extra libraries list them in a folder's CMakeLists.
+foreach(kind energies samplers obstacles controllers references)
+  add_subdirectory(${kind})
+endforeach()

@@ -1,0 +1,81 @@
+// Inter-robot potential psi_ar (eq:Attraction and repulsion): repulsion below
+// r_f, attraction from r_f to k_t r_f, then a linear tail that keeps the
+// gradient continuous. Heuristic: eq:gradient of inter-robot plus damping.
+#include <cmath>
+#include <numbers>
+
+#include "gibbsflock/energy.hpp"
+
+namespace gibbsflock {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kTiny = 1e-9;  // below this distance n_ij is undefined [m]
+
+class InterRobot final : public Energy {
+ public:
+  static std::vector<ParamSpec> parameters() {
+    return {
+        ParamSpec::positive("k_a", 12.0, "", "pairwise gain k_a"),
+        ParamSpec::real("k_t", 2.0, "", 0.0, 2.0, "attraction range factor k_t (linear tail beyond k_t r_f)")
+            .open_lower(),
+        ParamSpec::positive("r_f", 0.421, "m", "characteristic inter-robot distance r_f (energy minimum)"),
+        ParamSpec::positive("k_av", 40.0, "1/s", "velocity damping gain k_av of the heuristic term"),
+    };
+  }
+
+  void configure(const Params& p, const BuildContext&) override {
+    k_a_ = p.get_double("k_a");
+    k_t_ = p.get_double("k_t");
+    r_f_ = p.get_double("r_f");
+    k_av_ = p.get_double("k_av");
+    d_t_ = k_t_ * r_f_;
+    // The tail's constant slope and offset, so psi and its gradient are continuous at k_t r_f.
+    tail_slope_ = -k_a_ * kPi / r_f_ * std::sin(kPi * k_t_);
+    tail_offset_ = k_a_ * (1.0 + std::cos(kPi * k_t_));
+  }
+
+  bool is_pairwise() const override { return true; }
+
+  void add_heuristic(const HeuristicInput& in, HeuristicSum& sum) const override {
+    const Vec3& pi = in.self.state.p;
+    const Vec3& vi = in.self.state.v;
+    Vec3 u = Vec3::Zero();
+    for (const RobotState& nb : in.neighbours) {
+      const Vec3 pij = pi - nb.p;
+      const double d = pij.norm();
+      if (d > kTiny) u += (-dpsi(d) / d) * pij;  // -grad psi_ar = -psi'(d) n_ij
+      u -= k_av_ * (vi - nb.v);
+    }
+    sum.total += u;
+  }
+
+  void add_pairwise(const Eigen::Ref<const Eigen::Matrix3Xd>& pa, const Eigen::Ref<const Eigen::Matrix3Xd>&,
+                    const Eigen::Ref<const Eigen::Matrix3Xd>& pb, const Eigen::Ref<const Eigen::Matrix3Xd>&,
+                    Eigen::Ref<Eigen::MatrixXd> out) const override {
+    const Eigen::Index na = pa.cols(), nb = pb.cols();
+    for (Eigen::Index n = 0; n < nb; ++n) {  // column-major: inner loop down a column of out
+      for (Eigen::Index m = 0; m < na; ++m) out(m, n) += psi((pa.col(m) - pb.col(n)).norm());
+    }
+  }
+
+ private:
+  double psi(double d) const {
+    if (d <= d_t_) return k_a_ * (1.0 + std::cos(kPi * d / r_f_));
+    return tail_slope_ * (d - d_t_) + tail_offset_;
+  }
+  // d psi / d d.
+  double dpsi(double d) const {
+    if (d <= d_t_) return -k_a_ * kPi / r_f_ * std::sin(kPi * d / r_f_);
+    return tail_slope_;
+  }
+
+  double k_a_ = 12.0, k_t_ = 2.0, r_f_ = 0.421, k_av_ = 40.0;
+  double d_t_ = 0.842, tail_slope_ = 0.0, tail_offset_ = 24.0;
+};
+
+}  // namespace
+}  // namespace gibbsflock
+
+GIBBSFLOCK_PLUGIN(gibbsflock::InterRobot, "inter_robot",
+                  "inter-robot attraction/repulsion psi_ar with gradient and velocity damping")

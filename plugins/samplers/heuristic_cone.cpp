@@ -1,0 +1,162 @@
+// heuristic_cone: the candidates of eq:rectify control space, biased by the
+// heuristic control u_g: only directions within k_u * pi of u_g.
+//
+// frame: world     — the world (theta, phi) grid of `uniform` filtered to the
+//                    cone, plus the exact direction u_g/|u_g| (the paper's reading;
+//                    the count depends on where u_g points, because the grid
+//                    clusters at the poles).
+//        heuristic — the same grid built around +z, filtered to the cone around
+//                    +z once, then rotated so that +z goes to u_g/|u_g|: the count
+//                    does not depend on u_g's direction (its pole is u_g itself).
+// If |u_g| < 1e-9 the set is the uniform one. Magnitudes u_max/n_u, ..., u_max.
+// Candidate order: magnitude outer (ascending); within a magnitude the exact
+// u_g direction first, then the cone's grid directions in grid order (a grid
+// direction equal to u_g's is not repeated); zero last if include_zero.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "gibbsflock/sampler.hpp"
+
+namespace gibbsflock {
+namespace {
+
+// Distinct unit directions of the grid, in grid order, first occurrence kept.
+// Two directions closer than 1e-9 are the same; distinct grid directions are
+// at least ~3e-4 apart for k <= 360. Quantised cells (1e-7) make the search
+// linear; the 27 neighbouring cells are checked so cell borders do not matter.
+std::vector<Vec3> grid_directions(int k_theta, int k_phi) {
+  constexpr double kSame = 1e-9;
+  constexpr double kCell = 1e-7;
+  std::vector<Vec3> dirs;
+  std::map<std::array<long long, 3>, int> cells;
+  const double two_pi = 2.0 * std::numbers::pi;
+  for (int k2 = 0; k2 < k_phi; ++k2) {
+    const double phi = two_pi * k2 / k_phi;
+    for (int k1 = 0; k1 < k_theta; ++k1) {
+      const double theta = two_pi * k1 / k_theta;
+      Vec3 e(std::cos(phi) * std::cos(theta), std::cos(phi) * std::sin(theta), std::sin(phi));
+      e.normalize();
+      const std::array<long long, 3> key{std::llround(e.x() / kCell), std::llround(e.y() / kCell),
+                                         std::llround(e.z() / kCell)};
+      bool duplicate = false;
+      for (long long dx = -1; dx <= 1 && !duplicate; ++dx)
+        for (long long dy = -1; dy <= 1 && !duplicate; ++dy)
+          for (long long dz = -1; dz <= 1 && !duplicate; ++dz) {
+            auto it = cells.find({key[0] + dx, key[1] + dy, key[2] + dz});
+            if (it != cells.end() && (dirs[static_cast<size_t>(it->second)] - e).norm() < kSame) duplicate = true;
+          }
+      if (duplicate) continue;
+      cells.emplace(key, static_cast<int>(dirs.size()));
+      dirs.push_back(e);
+    }
+  }
+  return dirs;
+}
+
+}  // namespace
+
+class HeuristicConeSampler final : public Sampler {
+ public:
+  static std::vector<ParamSpec> parameters() {
+    return {
+        ParamSpec::integer("k_theta", 12, 1, 360, "azimuth divisions: theta = k1 * 2pi / k_theta").not_tunable(),
+        ParamSpec::integer("k_phi", 12, 1, 360, "elevation divisions: phi = k2 * 2pi / k_phi").not_tunable(),
+        ParamSpec::integer("n_u", 2, 1, 100, "magnitudes u_max/n_u, 2 u_max/n_u, ..., u_max").not_tunable(),
+        ParamSpec::boolean("include_zero", false, "also offer the zero control (not in the paper)"),
+        ParamSpec::real("k_u", 0.2, "", 0.0, 1.0, "cone half-angle as a fraction of pi: keep angle(u, u_g) <= k_u*pi")
+            .open_lower(),
+        ParamSpec::choice("frame", "world", {"world", "heuristic"},
+                          "grid frame: world (paper) or a grid whose pole is u_g (count independent of u_g)"),
+    };
+  }
+
+  void configure(const Params& p, const BuildContext& ctx) override {
+    (void)ctx;
+    n_u_ = static_cast<int>(p.get_int("n_u"));
+    include_zero_ = p.get_bool("include_zero");
+    half_angle_ = p.get_double("k_u") * std::numbers::pi;
+    heuristic_frame_ = p.get_string("frame") == "heuristic";
+    // Unit directions only: the magnitudes follow the u_max given to sample().
+    dirs_ = grid_directions(static_cast<int>(p.get_int("k_theta")), static_cast<int>(p.get_int("k_phi")));
+    local_.clear();
+    const Vec3 pole = Vec3::UnitZ();
+    local_.push_back(pole);
+    for (const Vec3& d : dirs_)
+      if (within(d, pole) && (d - pole).norm() >= kSame) local_.push_back(d);
+    const int per_magnitude =
+        heuristic_frame_ ? static_cast<int>(local_.size()) : static_cast<int>(dirs_.size()) + 1;
+    capacity_ = std::max(per_magnitude, static_cast<int>(dirs_.size())) * n_u_ + (include_zero_ ? 1 : 0);
+  }
+
+  int capacity() const override { return capacity_; }
+
+  int sample(const Vec3& u_g, double u_max, Eigen::Ref<Eigen::Matrix3Xd> out) const override {
+    if (out.cols() < capacity_)
+      throw std::length_error("heuristic_cone sampler: output buffer is smaller than capacity()");
+    const double norm = u_g.norm();
+    int nd = 0;  // directions per magnitude, written as unit vectors into columns [0, nd)
+    if (!(norm >= kDegenerate)) {  // also catches NaN: fall back to the uniform set
+      for (const Vec3& d : dirs_) out.col(nd++) = d;
+    } else {
+      const Vec3 axis = u_g / norm;
+      if (heuristic_frame_) {
+        const Eigen::Matrix3d r = frame_with_pole(axis);
+        for (const Vec3& d : local_) out.col(nd++) = r * d;  // local_[0] = +z goes exactly to the axis
+      } else {
+        out.col(nd++) = axis;
+        for (const Vec3& d : dirs_)
+          if (within(d, axis) && (d - axis).norm() >= kSame) out.col(nd++) = d;
+      }
+    }
+    // Magnitudes: blocks k = n_u..2 from the unit block, then the unit block itself.
+    for (int k = n_u_; k >= 2; --k) out.middleCols((k - 1) * nd, nd) = (u_max * k / n_u_) * out.leftCols(nd);
+    out.leftCols(nd) *= u_max / n_u_;
+    int n = nd * n_u_;
+    if (include_zero_) out.col(n++).setZero();
+    return n;
+  }
+
+ private:
+  static constexpr double kSame = 1e-9;        // two unit vectors closer than this are one direction
+  static constexpr double kAngleTol = 1e-9;    // a direction on the cone's edge is inside
+  static constexpr double kDegenerate = 1e-9;  // |u_g| below this: no cone axis
+
+  bool within(const Vec3& d, const Vec3& axis) const {
+    return std::atan2(d.cross(axis).norm(), d.dot(axis)) <= half_angle_ + kAngleTol;
+  }
+
+  // A rotation taking +z to `axis` (unit): columns x', y', axis with x' the
+  // world x (or y, when x is nearly parallel to the axis) made orthogonal to
+  // the axis. Exactly orthonormal for every axis; the identity for +z.
+  static Eigen::Matrix3d frame_with_pole(const Vec3& axis) {
+    const Vec3 a = std::abs(axis.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+    const Vec3 x = (a - a.dot(axis) * axis).normalized();
+    const Vec3 y = axis.cross(x);
+    Eigen::Matrix3d r;
+    r.col(0) = x;
+    r.col(1) = y;
+    r.col(2) = axis;
+    return r;
+  }
+
+  std::vector<Vec3> dirs_;   // the world grid's distinct directions
+  std::vector<Vec3> local_;  // heuristic frame: +z first, then the grid's directions within the cone around +z
+  int n_u_ = 2;
+  bool include_zero_ = false;
+  bool heuristic_frame_ = false;
+  double half_angle_ = 0.2 * std::numbers::pi;
+  int capacity_ = 0;
+};
+
+}  // namespace gibbsflock
+
+GIBBSFLOCK_PLUGIN(gibbsflock::HeuristicConeSampler, "heuristic_cone",
+                  "candidates within k_u*pi of the heuristic control u_g (eq:rectify control space)")

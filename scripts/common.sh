@@ -1,0 +1,35 @@
+# Shared by scripts/demo and scripts/test: install what is missing from
+# Debian's packages, then configure and build. Sourced, not run.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="${GIBBSFLOCK_BUILD_DIR:-$ROOT/build}"
+JOBS="${GIBBSFLOCK_JOBS:-2}"
+
+PACKAGES=(
+  build-essential cmake pkg-config binutils
+  libeigen3-dev libyaml-cpp-dev libfcl-dev libccd-dev liboctomap-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev nlohmann-json3-dev
+  libnlopt-dev libnlopt-cxx-dev libceres-dev
+  libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libode-dev
+  python3 python3-matplotlib python3-numpy
+)
+
+ensure_packages() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then return 0; fi
+  echo "installing from Debian's packages: ${missing[*]}"
+  local sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+build_tree() {
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+  cmake --build "$BUILD_DIR" -j"$JOBS"
+}

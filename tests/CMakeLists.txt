@@ -1,0 +1,29 @@
+# One GoogleTest executable per test file (tests/**/test_*.cpp), all linked to
+# the test support library, which loads plugins from the build tree.
+include(GoogleTest)
+add_library(gibbsflock_test_support STATIC support/plugin_test.cpp)
+target_include_directories(gibbsflock_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gibbsflock_test_support PUBLIC gibbsflock GTest::gtest yaml-cpp)
+target_compile_definitions(gibbsflock_test_support PUBLIC
+  GIBBSFLOCK_TEST_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
+  GIBBSFLOCK_TEST_EXTRA_PLUGIN_DIR="${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins"
+  GIBBSFLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GIBBSFLOCK_BINARY_DIR="${CMAKE_BINARY_DIR}"
+  GIBBSFLOCK_CLI="$<TARGET_FILE:gibbsflock_cli>")
+
+add_subdirectory(plugins)
+
+get_property(all_plugins GLOBAL PROPERTY GIBBSFLOCK_PLUGIN_TARGETS)
+file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${test_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE gibbsflock_test_support GTest::gtest_main)
+  add_dependencies(${name} gibbsflock_cli ${all_plugins} gibbsflock_test_plugins)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# The out-of-tree example plugin, built against an installed copy of this tree.
+add_test(NAME out_of_tree_plugin
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/out_of_tree.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 600)

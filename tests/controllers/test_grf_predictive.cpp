@@ -1,0 +1,619 @@
+// grf_predictive: the paper's controller on small cliques. A probe energy,
+// built into the controller through a test BuildContext, records what the
+// controller hands to its energies (predicted states, moved obstacles, the
+// reference at t + H, each member's neighbours, the pairs), so the predictor,
+// the clique structure and the neighbour models are checked directly; the
+// choice of control is checked against an independent evaluation with the
+// real energy plugins.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "gibbsflock/config.hpp"
+#include "gibbsflock/registry.hpp"
+#include "gibbsflock/simulator.hpp"
+#include "support/plugin_test.hpp"
+
+// ---- allocation counter: interposes glibc's malloc family for this test
+// executable and every library it loads (operator new and Eigen both end in
+// malloc), counting calls while `counting` is set. Off under AddressSanitizer,
+// which owns malloc itself; the allocation tests are then skipped.
+#if defined(__SANITIZE_ADDRESS__)
+#define GF_COUNT_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define GF_COUNT_ALLOCATIONS 0
+#endif
+#endif
+#ifndef GF_COUNT_ALLOCATIONS
+#define GF_COUNT_ALLOCATIONS 1
+#endif
+namespace alloc_probe {
+constexpr bool kEnabled = GF_COUNT_ALLOCATIONS != 0;
+std::atomic<long> calls{0};
+std::atomic<bool> counting{false};
+struct Scope {
+  long start;
+  Scope() : start(calls.load()) { counting = true; }
+  ~Scope() { counting = false; }
+  long count() const { return calls.load() - start; }
+};
+// The counter must see operator new and Eigen's heap (4 allocations here).
+inline long self_check() {
+  Scope scope;
+  auto* v = new std::vector<double>(1000);
+  auto* x = new Eigen::VectorXd(Eigen::VectorXd::Zero(1000));
+  volatile double sink = (*v)[3] + (*x)[4];
+  (void)sink;
+  const long n = scope.count();
+  delete v;
+  delete x;
+  return n;
+}
+}  // namespace alloc_probe
+#if GF_COUNT_ALLOCATIONS
+extern "C" void* __libc_malloc(size_t);
+extern "C" void* __libc_calloc(size_t, size_t);
+extern "C" void* __libc_realloc(void*, size_t);
+extern "C" void* malloc(size_t n) noexcept {
+  if (alloc_probe::counting.load(std::memory_order_relaxed)) alloc_probe::calls.fetch_add(1);
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(size_t n, size_t s) noexcept {
+  if (alloc_probe::counting.load(std::memory_order_relaxed)) alloc_probe::calls.fetch_add(1);
+  return __libc_calloc(n, s);
+}
+extern "C" void* realloc(void* p, size_t n) noexcept {
+  if (alloc_probe::counting.load(std::memory_order_relaxed)) alloc_probe::calls.fetch_add(1);
+  return __libc_realloc(p, n);
+}
+#endif
+// ---- end of the allocation counter
+
+namespace gibbsflock {
+namespace {
+
+using testing::make;
+constexpr double kH = 0.15;
+constexpr double kDt = 0.05;
+
+// x_r(t) = p0 + t v (a constant-velocity reference).
+class TestReference final : public Reference {
+ public:
+  TestReference(Vec3 p0, Vec3 v) : p0_(std::move(p0)), v_(std::move(v)) {}
+  void configure(const Params&, const BuildContext&) override {}
+  ReferenceSample sample(double t) const override { return {p0_ + t * v_, v_}; }
+  double end_time() const override { return std::numeric_limits<double>::infinity(); }
+
+ private:
+  Vec3 p0_, v_;
+};
+
+// Robots of one clique (robot 0 first), their obstacles and a reference.
+struct Snapshot {
+  std::vector<Agent> agents;
+  std::vector<std::vector<BetaPoint>> obstacles;
+  TestReference reference{Vec3(3.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0)};
+  double t = 2.0;
+
+  void add(const Vec3& p, const Vec3& v, const Vec3& u_prev = Vec3::Zero(), std::vector<BetaPoint> obst = {}) {
+    Agent a;
+    a.id = 10 + static_cast<int>(agents.size());
+    a.state = RobotState{p, v};
+    a.u_prev = u_prev;
+    agents.push_back(a);
+    obstacles.push_back(std::move(obst));
+  }
+  Observation observation() {
+    for (size_t k = 0; k < agents.size(); ++k)
+      agents[k].obstacles = std::span<const BetaPoint>(obstacles[k].data(), obstacles[k].size());
+    Observation o;
+    o.t = t;
+    o.dt = kDt;
+    o.step = 40;
+    o.limits = testing::default_scene().limits;
+    o.clique = std::span<const Agent>(agents.data(), agents.size());
+    o.reference = &reference;
+    return o;
+  }
+};
+
+BetaPoint static_point(const Vec3& p) {
+  BetaPoint b;
+  b.p = p;
+  b.source = 0;
+  return b;
+}
+BetaPoint dynamic_point(const Vec3& p, const Vec3& v, double radius = 0.12) {
+  BetaPoint b;
+  b.p = p;
+  b.v = v;
+  b.radius = radius;
+  b.dynamic = true;
+  return b;
+}
+
+// ---- the probe energy ----
+struct ProbeLog {
+  struct Unary {
+    int id;
+    Eigen::Matrix3Xd p, v;
+    std::vector<BetaPoint> obstacles;
+    ReferenceSample reference;
+    double horizon;
+    Vec3 u_g;
+  };
+  struct Heuristic {
+    int id;
+    std::vector<RobotState> neighbours;
+    ReferenceSample reference;
+  };
+  struct Pair {
+    Eigen::Matrix3Xd pa, pb;
+  };
+  std::vector<Unary> unary;
+  std::vector<Heuristic> heuristic;
+  std::vector<Pair> pairs;
+  void clear() { *this = ProbeLog{}; }
+};
+ProbeLog g_log;
+
+class Probe final : public Energy {
+ public:
+  explicit Probe(bool pairwise) : pairwise_(pairwise) {}
+  void configure(const Params&, const BuildContext&) override {}
+  void add_heuristic(const HeuristicInput& in, HeuristicSum&) const override {
+    g_log.heuristic.push_back({in.self.id, {in.neighbours.begin(), in.neighbours.end()}, in.reference});
+  }
+  void add_unary(const UnaryInput& in, const Eigen::Ref<const Eigen::Matrix3Xd>& p,
+                 const Eigen::Ref<const Eigen::Matrix3Xd>& v, Eigen::Ref<Eigen::VectorXd>) const override {
+    g_log.unary.push_back({in.member.id, p, v, {in.obstacles.begin(), in.obstacles.end()}, in.reference, in.horizon, in.u_g});
+  }
+  bool is_pairwise() const override { return pairwise_; }
+  void add_pairwise(const Eigen::Ref<const Eigen::Matrix3Xd>& pa, const Eigen::Ref<const Eigen::Matrix3Xd>&,
+                    const Eigen::Ref<const Eigen::Matrix3Xd>& pb, const Eigen::Ref<const Eigen::Matrix3Xd>&,
+                    Eigen::Ref<Eigen::MatrixXd>) const override {
+    g_log.pairs.push_back({pa, pb});
+  }
+
+ private:
+  bool pairwise_;
+};
+
+// Builds `probe` energies itself and everything else through the registry.
+class ProbeContext final : public HostBuildContext {
+ public:
+  ProbeContext() : HostBuildContext(testing::registry(), testing::default_scene()) {}
+  Owned<Plugin> create_plugin(const PluginEntry& e) const override {
+    if (e.type != "probe") return HostBuildContext::create_plugin(e);
+    auto* p = new Probe(e.name == "pairwise_probe");
+    p->set_identity("probe", e.name);
+    return Owned<Plugin>(p, PluginDeleter{&destroy_plugin_object<Probe>, nullptr});
+  }
+};
+
+// The controller of `yaml` with a probe appended to its energies.
+Owned<Controller> with_probe(const std::string& yaml, bool pairwise = false) {
+  const ConfigNode node = parse_yaml_string(yaml, "<test>");
+  PluginEntry entry = validate_plugin(node, "controller", testing::registry(), "test");
+  for (auto& [key, value] : entry.params.items)
+    if (key == "energies") {
+      PluginEntry probe;
+      probe.kind = "energy";
+      probe.type = "probe";
+      probe.name = pairwise ? "pairwise_probe" : "probe";
+      value.plugins.push_back(probe);
+    }
+  ProbeContext ctx;
+  Owned<Plugin> p = ctx.create_plugin(entry);
+  PluginDeleter d = p.get_deleter();
+  return Owned<Controller>(static_cast<Controller*>(p.release()), std::move(d));
+}
+
+// ---- independent evaluation with the real plugins ----
+struct Energies {
+  std::vector<Owned<Energy>> list;
+  explicit Energies(const std::vector<std::string>& yamls) {
+    for (const auto& y : yamls) list.push_back(make<Energy>(y));
+  }
+  HeuristicSum heuristic(const Agent& a, std::span<const RobotState> nb, const ReferenceSample& ref) const {
+    const HeuristicInput in{a, nb, ref, testing::default_scene().limits};
+    HeuristicSum s;
+    for (const auto& e : list) e->add_heuristic(in, s);
+    return s;
+  }
+};
+
+Eigen::Matrix3Xd candidates(const Sampler& s, const Vec3& u_g) {
+  Eigen::Matrix3Xd out(3, s.capacity());
+  return out.leftCols(s.sample(u_g, 0.4, out));
+}
+
+// Closed-form prediction without saturation (the test keeps |v| small).
+void predict(const RobotState& x, const Eigen::Matrix3Xd& u, Eigen::Matrix3Xd& p, Eigen::Matrix3Xd& v) {
+  p = (x.p + kH * x.v).replicate(1, u.cols()) + 0.5 * kH * kH * u;
+  v = x.v.replicate(1, u.cols()) + kH * u;
+  for (Eigen::Index k = 0; k < v.cols(); ++k) ASSERT_LT(v.col(k).norm(), 0.3);
+}
+
+int argmin(const Eigen::VectorXd& e, double* gap = nullptr) {
+  int best = 0;
+  for (int k = 1; k < e.size(); ++k)
+    if (e[k] < e[best]) best = k;
+  if (gap) {
+    *gap = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < e.size(); ++k)
+      if (k != best) *gap = std::min(*gap, e[k] - e[best]);
+  }
+  return best;
+}
+
+// Clearance of holding u for 0.5 s (10 plant steps) against constant-velocity
+// predictions of the neighbours and obstacles, minus the safety distances.
+double clearance(const Observation& obs, const Vec3& u) {
+  const Limits lim = obs.limits;
+  RobotState x = obs.clique[0].state;
+  double c = std::numeric_limits<double>::infinity();
+  for (int k = 1; k <= 10; ++k) {
+    x = plant_step(x, u, kDt, lim.u_max, lim.v_max).next;
+    const double tau = k * kDt;
+    for (size_t j = 1; j < obs.clique.size(); ++j)
+      c = std::min(c, (x.p - obs.clique[j].state.p - tau * obs.clique[j].state.v).norm() - 2 * lim.radius);
+    for (const BetaPoint& b : obs.clique[0].obstacles)
+      c = std::min(c, b.dynamic ? (x.p - b.p - tau * b.v).norm() - lim.radius - b.radius : (x.p - b.p).norm() - lim.radius);
+  }
+  return c;
+}
+
+const char* kGoal = "energies: [{type: goal_position}, {type: goal_velocity}]";
+const char* kAll =
+    "energies: [{type: inter_robot}, {type: obstacle_repulsion}, {type: obstacle_direction}, "
+    "{type: goal_position}, {type: goal_velocity}]";
+std::string controller(const std::string& sampler, const std::string& energies, const std::string& extra = "") {
+  return "{type: grf_predictive, sampler: " + sampler + ", " + energies + (extra.empty() ? "" : ", " + extra) + "}";
+}
+
+// ---- tests ----
+
+TEST(GrfPredictive, OneRobotWithGoalTermsPicksTheUnaryMinimiser) {
+  for (const char* sampler : {"{type: uniform}", "{type: heuristic_cone}", "{type: heuristic_cone, frame: heuristic}"}) {
+    Snapshot s;
+    s.reference = TestReference(Vec3(1.3, 0.4, 1.25), Vec3(0.1, 0.05, 0.0));
+    s.add(Vec3(1.0, 0.0, 1.0), Vec3(0.05, 0.02, -0.01));
+    const Observation obs = s.observation();
+    auto ctrl = make<Controller>(controller(sampler, kGoal));
+    ControlReport rep;
+    const Vec3 u = ctrl->compute(obs, rep);
+
+    const Energies en({"{type: goal_position}", "{type: goal_velocity}"});
+    const HeuristicSum hs = en.heuristic(s.agents[0], {}, s.reference.sample(s.t));
+    auto smp = make<Sampler>(sampler);
+    const Eigen::Matrix3Xd cand = candidates(*smp, hs.total);
+    Eigen::Matrix3Xd p, v;
+    predict(s.agents[0].state, cand, p, v);
+    const UnaryInput in{s.agents[0], {}, s.reference.sample(s.t + kH), kH, hs.total, hs.avoidance, obs.limits};
+    Eigen::VectorXd phi = Eigen::VectorXd::Zero(cand.cols());
+    for (const auto& e : en.list) e->add_unary(in, p, v, phi);
+    double gap = 0;
+    const int best = argmin(phi, &gap);
+    ASSERT_GT(gap, 1e-9) << "the minimiser must be unique for this check";
+    EXPECT_LT((u - cand.col(best)).norm(), 1e-15) << sampler << ": got " << u.transpose() << ", expected "
+                                                  << cand.col(best).transpose();
+    EXPECT_EQ(rep.candidates, cand.cols());
+    EXPECT_EQ(rep.energy_evaluations, cand.cols());  // unary entries only
+    EXPECT_EQ(rep.iterations, 2);  // one sweep gives the softmax, the second confirms it
+  }
+}
+
+TEST(GrfPredictive, PredictionEqualsThreePlantStepsWithTheInputHeld) {
+  auto ctrl = with_probe(controller("{type: uniform}", "energies: [{type: goal_position}]", "horizon: 0.15"));
+  Snapshot s;
+  s.add(Vec3(0.5, -0.2, 1.1), Vec3(0.1, -0.05, 0.02), Vec3::Zero(),
+        {static_point(Vec3(0.7, -0.2, 1.1)), dynamic_point(Vec3(0.2, 0.1, 1.0), Vec3(0.1, -0.2, 0.05))});
+  const Observation obs = s.observation();
+  g_log.clear();
+  ControlReport rep;
+  ctrl->compute(obs, rep);
+  ASSERT_EQ(g_log.unary.size(), 1u);
+  const ProbeLog::Unary& rec = g_log.unary[0];
+  auto smp = make<Sampler>("{type: uniform}");
+  const Eigen::Matrix3Xd cand = candidates(*smp, Vec3::Zero());
+  ASSERT_EQ(rec.p.cols(), cand.cols());
+  const Limits lim = obs.limits;
+  for (Eigen::Index m = 0; m < cand.cols(); ++m) {
+    RobotState x = s.agents[0].state;
+    for (int k = 0; k < 3; ++k) {  // H = 3 dt, input held
+      const PlantStep st = plant_step(x, cand.col(m), kDt, lim.u_max, lim.v_max);
+      ASSERT_LT((st.u_applied - cand.col(m)).norm(), 1e-12) << "no saturation in this check";
+      x = st.next;
+    }
+    EXPECT_LT((rec.p.col(m) - x.p).norm(), 1e-14) << m;
+    EXPECT_LT((rec.v.col(m) - x.v).norm(), 1e-14) << m;
+  }
+  // The energies see t + H: the reference there, dynamic obstacles moved by H v, static ones unchanged.
+  EXPECT_EQ(rec.horizon, kH);
+  EXPECT_LT((rec.reference.p - s.reference.sample(s.t + kH).p).norm(), 1e-15);
+  ASSERT_EQ(rec.obstacles.size(), 2u);
+  EXPECT_EQ(rec.obstacles[0].p, Vec3(0.7, -0.2, 1.1));
+  EXPECT_LT((rec.obstacles[1].p - (Vec3(0.2, 0.1, 1.0) + kH * Vec3(0.1, -0.2, 0.05))).norm(), 1e-15);
+  EXPECT_EQ(rec.obstacles[1].v, Vec3(0.1, -0.2, 0.05));
+  EXPECT_TRUE(rec.obstacles[1].dynamic);
+  // u_g handed to the energies is the heuristic at t.
+  const Energies en({"{type: goal_position}"});
+  const HeuristicSum hs = en.heuristic(s.agents[0], {}, s.reference.sample(s.t));
+  EXPECT_LT((rec.u_g - hs.total).norm(), 1e-15);
+  ASSERT_EQ(g_log.heuristic.size(), 1u);
+  EXPECT_LT((g_log.heuristic[0].reference.p - s.reference.sample(s.t).p).norm(), 1e-15);
+}
+
+TEST(GrfPredictive, PredictedVelocityIsSaturatedLikeThePlant) {
+  auto ctrl = with_probe(controller("{type: uniform}", kGoal));
+  Snapshot s;
+  s.add(Vec3(0.0, 0.0, 1.0), Vec3(0.28, 0.0, 0.0));
+  const Observation obs = s.observation();
+  g_log.clear();
+  ControlReport rep;
+  ctrl->compute(obs, rep);
+  ASSERT_EQ(g_log.unary.size(), 1u);
+  const auto& rec = g_log.unary[0];
+  const Eigen::Matrix3Xd cand = candidates(*make<Sampler>("{type: uniform}"), Vec3::Zero());
+  int saturated = 0;
+  for (Eigen::Index m = 0; m < cand.cols(); ++m) {
+    const PlantStep st = plant_step(s.agents[0].state, cand.col(m), kH, 0.4, 0.3);  // one step of length H
+    EXPECT_LE(rec.v.col(m).norm(), 0.3 + 1e-15);
+    EXPECT_LT((rec.v.col(m) - st.next.v).norm(), 1e-15) << m;
+    EXPECT_LT((rec.p.col(m) - st.next.p).norm(), 1e-15) << m;
+    saturated += (st.u_applied - cand.col(m)).norm() > 1e-9 ? 1 : 0;
+  }
+  EXPECT_GT(saturated, 10);
+}
+
+TEST(GrfPredictive, CliqueNeighboursAndPairsFollowTheSensingRadius) {
+  auto ctrl = with_probe(controller("{type: uniform}", "energies: [{type: inter_robot}, {type: goal_position}]"), true);
+  // Members 1 and 2 both see robot 0 (0.4 m < r_s = 0.4631) but not each other (0.8 m).
+  Snapshot s;
+  s.add(Vec3(0.0, 0.0, 1.0), Vec3(0.1, 0.0, 0.0));
+  s.add(Vec3(0.4, 0.0, 1.0), Vec3(0.1, 0.05, 0.0));
+  s.add(Vec3(-0.4, 0.0, 1.0), Vec3(0.05, 0.0, 0.0));
+  Observation obs = s.observation();
+  g_log.clear();
+  ControlReport rep;
+  ctrl->compute(obs, rep);
+  ASSERT_EQ(g_log.heuristic.size(), 3u);
+  EXPECT_EQ(g_log.heuristic[0].id, 10);
+  EXPECT_EQ(g_log.heuristic[0].neighbours.size(), 2u);
+  ASSERT_EQ(g_log.heuristic[1].neighbours.size(), 1u);
+  EXPECT_EQ(g_log.heuristic[1].neighbours[0].p, s.agents[0].state.p);
+  ASSERT_EQ(g_log.heuristic[2].neighbours.size(), 1u);
+  EXPECT_EQ(g_log.heuristic[2].neighbours[0].p, s.agents[0].state.p);
+  EXPECT_EQ(g_log.unary.size(), 3u);
+  ASSERT_EQ(g_log.pairs.size(), 2u);  // (0, 1) and (0, 2), not (1, 2)
+  const int64_t n = 124;
+  EXPECT_EQ(rep.candidates, 3 * n);
+  EXPECT_EQ(rep.energy_evaluations, 3 * n + 2 * n * n);
+  EXPECT_GE(rep.iterations, 2);
+  // Pairs get the members' predicted states: rows of a = member 0's block, b = the other's.
+  EXPECT_EQ(g_log.pairs[0].pa, g_log.unary[0].p);
+  EXPECT_EQ(g_log.pairs[0].pb, g_log.unary[1].p);
+  EXPECT_EQ(g_log.pairs[1].pb, g_log.unary[2].p);
+
+  // Move member 2 within r_s of both: three pairs, two neighbours each.
+  s.agents[2].state.p = Vec3(0.2, 0.35, 1.0);
+  obs = s.observation();
+  g_log.clear();
+  ctrl->compute(obs, rep);
+  EXPECT_EQ(g_log.pairs.size(), 3u);
+  for (const auto& h : g_log.heuristic) EXPECT_EQ(h.neighbours.size(), 2u);
+  EXPECT_EQ(rep.energy_evaluations, 3 * n + 3 * n * n);
+}
+
+TEST(GrfPredictive, CurrentInputNeighboursArePointMasses) {
+  const std::string energies = "energies: [{type: inter_robot}, {type: goal_position}, {type: goal_velocity}]";
+  auto ctrl = with_probe(controller("{type: heuristic_cone}", energies, "neighbor_model: current_input"));
+  Snapshot s;
+  // Nothing symmetric about a plane, so the minimiser is unique.
+  s.reference = TestReference(Vec3(1.0, 0.2, 1.1), Vec3(0.15, 0.0, 0.01));
+  s.add(Vec3(0.0, 0.0, 1.0), Vec3(0.1, 0.0, 0.02));
+  s.add(Vec3(0.3, 0.1, 1.0), Vec3(0.05, 0.1, 0.0), Vec3(0.0, 0.3, 0.0));
+  const Observation obs = s.observation();
+  g_log.clear();
+  ControlReport rep;
+  const Vec3 u = ctrl->compute(obs, rep);
+  ASSERT_EQ(g_log.unary.size(), 2u);
+  // The neighbour is one candidate: its last input held for H.
+  ASSERT_EQ(g_log.unary[1].p.cols(), 1);
+  const PlantStep held = plant_step(s.agents[1].state, s.agents[1].u_prev, kH, 0.4, 0.3);
+  EXPECT_LT((g_log.unary[1].p.col(0) - held.next.p).norm(), 1e-15);
+  EXPECT_LT((g_log.unary[1].v.col(0) - held.next.v).norm(), 1e-15);
+  const int64_t n0 = g_log.unary[0].p.cols();
+  EXPECT_EQ(rep.candidates, n0 + 1);
+  EXPECT_EQ(rep.energy_evaluations, n0 + 1 + n0);
+  EXPECT_EQ(rep.iterations, 2);
+
+  // q_0 is one softmax of phi_0 + Psi_01[:, 0]: its argmax is the minimiser of that sum.
+  const Energies en({"{type: inter_robot}", "{type: goal_position}", "{type: goal_velocity}"});
+  const RobotState nb[1] = {s.agents[1].state};
+  const HeuristicSum hs = en.heuristic(s.agents[0], nb, s.reference.sample(s.t));
+  const Eigen::Matrix3Xd cand = candidates(*make<Sampler>("{type: heuristic_cone}"), hs.total);
+  ASSERT_EQ(cand.cols(), n0);
+  Eigen::Matrix3Xd p0, v0;
+  predict(s.agents[0].state, cand, p0, v0);
+  const UnaryInput in{s.agents[0], {}, s.reference.sample(s.t + kH), kH, hs.total, hs.avoidance, obs.limits};
+  Eigen::VectorXd total = Eigen::VectorXd::Zero(n0);
+  for (const auto& e : en.list) e->add_unary(in, p0, v0, total);
+  Eigen::MatrixXd psi = Eigen::MatrixXd::Zero(n0, 1);
+  const Eigen::Matrix3Xd p1 = held.next.p, v1 = held.next.v;
+  for (const auto& e : en.list)
+    if (e->is_pairwise()) e->add_pairwise(p0, v0, p1, v1, psi);
+  ASSERT_GT(psi.cwiseAbs().maxCoeff(), 0.0);  // the coupling matters
+  total += psi.col(0);
+  double gap = 0;
+  const int best = argmin(total, &gap);
+  ASSERT_GT(gap, 1e-9);
+  EXPECT_LT((u - cand.col(best)).norm(), 1e-15);
+
+  // full_set: the neighbour gets its own candidate set.
+  auto full = with_probe(controller("{type: heuristic_cone}", energies));
+  g_log.clear();
+  full->compute(obs, rep);
+  ASSERT_EQ(g_log.unary.size(), 2u);
+  EXPECT_GT(g_log.unary[1].p.cols(), 1);
+  EXPECT_EQ(rep.candidates, g_log.unary[0].p.cols() + g_log.unary[1].p.cols());
+}
+
+TEST(GrfPredictive, SafetyFilterDropsCandidatesHeadingIntoACloseObstacle) {
+  struct Case {
+    const char* what;
+    BetaPoint obstacle;
+    Vec3 v;
+  };
+  const Case cases[] = {{"static", static_point(Vec3(0.25, 0.0, 1.0)), Vec3(0.2, 0.0, 0.0)},
+                        {"dynamic", dynamic_point(Vec3(0.5, 0.0, 1.0), Vec3(-0.3, 0.0, 0.0)), Vec3(0.1, 0.0, 0.0)}};
+  for (const Case& c : cases) {
+    Snapshot s;
+    s.reference = TestReference(Vec3(3.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0));
+    s.add(Vec3(0.0, 0.0, 1.0), c.v, Vec3::Zero(), {c.obstacle});
+    const Observation obs = s.observation();
+    auto plain = make<Controller>(controller("{type: uniform}", kGoal));
+    auto safe = make<Controller>(controller("{type: uniform}", kGoal, "safety_filter: {enabled: true}"));
+    ControlReport r0, r1;
+    const Vec3 u0 = plain->compute(obs, r0);
+    const Vec3 u1 = safe->compute(obs, r1);
+    // Without the filter the goal terms head into the obstacle; with it the path keeps the margin.
+    EXPECT_LT(clearance(obs, u0), 0.03) << c.what;
+    EXPECT_GE(clearance(obs, u1), 0.03) << c.what;
+    // Exactly the candidates with clearance >= margin are kept.
+    const Eigen::Matrix3Xd cand = candidates(*make<Sampler>("{type: uniform}"), Vec3::Zero());
+    int kept = 0;
+    for (Eigen::Index m = 0; m < cand.cols(); ++m) kept += clearance(obs, cand.col(m)) >= 0.03 ? 1 : 0;
+    EXPECT_GT(kept, 0) << c.what;
+    EXPECT_LT(kept, cand.cols()) << c.what;
+    EXPECT_EQ(r1.candidates, kept) << c.what;
+    EXPECT_EQ(r0.candidates, cand.cols());
+  }
+}
+
+TEST(GrfPredictive, SafetyFilterAlsoWatchesNeighbours) {
+  Snapshot s;
+  s.add(Vec3(0.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0));
+  s.add(Vec3(0.4, 0.0, 1.0), Vec3(-0.1, 0.0, 0.0));  // a clique neighbour closing head-on
+  const Observation obs = s.observation();
+  auto safe = make<Controller>(controller("{type: uniform}", kGoal, "safety_filter: {enabled: true}"));
+  ControlReport rep;
+  const Vec3 u = safe->compute(obs, rep);
+  EXPECT_GE(clearance(obs, u), 0.03);
+  const Eigen::Matrix3Xd cand = candidates(*make<Sampler>("{type: uniform}"), Vec3::Zero());
+  int kept = 0;
+  for (Eigen::Index m = 0; m < cand.cols(); ++m) kept += clearance(obs, cand.col(m)) >= 0.03 ? 1 : 0;
+  ASSERT_GT(kept, 0);
+  EXPECT_LT(kept, cand.cols());
+  // Robot 0's survivors plus the neighbour's full set.
+  EXPECT_EQ(rep.candidates, kept + cand.cols());
+}
+
+TEST(GrfPredictive, SafetyFilterKeepsTheLargestClearanceWhenNoneSurvives) {
+  Snapshot s;
+  s.add(Vec3(0.0, 0.0, 1.0), Vec3::Zero(), Vec3::Zero(), {static_point(Vec3(0.14, 0.0, 1.0))});
+  const Observation obs = s.observation();
+  auto safe = make<Controller>(controller("{type: uniform}", kGoal, "safety_filter: {enabled: true}"));
+  ControlReport rep;
+  const Vec3 u = safe->compute(obs, rep);
+  EXPECT_EQ(rep.candidates, 1);
+  EXPECT_LT((u - Vec3(-0.4, 0.0, 0.0)).norm(), 1e-12) << u.transpose();  // straight away, full magnitude
+}
+
+TEST(GrfPredictive, DeterministicAndWorkspaceReuse) {
+  Snapshot a;
+  a.add(Vec3(1.0, 0.0, 1.0), Vec3(0.15, 0.02, 0.0), Vec3(0.1, 0.0, 0.0),
+        {static_point(Vec3(1.2, 0.35, 1.0)), dynamic_point(Vec3(1.5, -0.1, 1.0), Vec3(-0.2, 0.0, 0.0))});
+  a.add(Vec3(1.3, 0.2, 1.05), Vec3(0.12, 0.0, 0.01), Vec3(0.0, 0.2, 0.0), {static_point(Vec3(1.3, 0.4, 1.0))});
+  a.add(Vec3(0.8, -0.3, 0.95), Vec3(0.1, 0.05, 0.0), Vec3(0.2, 0.0, 0.0));
+  a.add(Vec3(1.1, 0.35, 1.0), Vec3(0.13, -0.03, 0.0), Vec3::Zero(), {static_point(Vec3(1.1, 0.5, 1.0))});
+  Snapshot b = a;  // a larger clique with more obstacles, to grow the workspace
+  b.add(Vec3(0.7, 0.1, 1.2), Vec3(0.1, 0.0, 0.0));
+  b.add(Vec3(1.0, -0.35, 1.1), Vec3(0.1, 0.1, 0.0), Vec3::Zero(),
+        {static_point(Vec3(1.0, -0.5, 1.1)), static_point(Vec3(0.9, -0.5, 1.1)), dynamic_point(Vec3(1.2, -0.6, 1.0), Vec3(0, 0.1, 0))});
+  for (const char* model : {"full_set", "current_input"}) {
+    const std::string yaml = controller("{type: heuristic_cone}", kAll, std::string("neighbor_model: ") + model);
+    auto c1 = make<Controller>(yaml);
+    auto c2 = make<Controller>(yaml);
+    const Observation oa = a.observation(), ob = b.observation();
+    ControlReport r1, r2, r3, r4;
+    const Vec3 u1 = c1->compute(oa, r1);
+    const Vec3 u2 = c1->compute(oa, r2);
+    c1->compute(ob, r3);
+    const Vec3 u3 = c1->compute(oa, r4);
+    ControlReport r5;
+    const Vec3 u4 = c2->compute(oa, r5);
+    EXPECT_EQ(u1, u2) << model;
+    EXPECT_EQ(u1, u3) << model;
+    EXPECT_EQ(u1, u4) << model;
+    for (const ControlReport* r : {&r2, &r4, &r5}) {
+      EXPECT_EQ(r->candidates, r1.candidates);
+      EXPECT_EQ(r->iterations, r1.iterations);
+      EXPECT_EQ(r->energy_evaluations, r1.energy_evaluations);
+    }
+    EXPECT_GT(r3.candidates, r1.candidates);
+    EXPECT_GT(u1.norm(), 0.0);
+  }
+}
+
+TEST(GrfPredictive, NoAllocationInSteadyState) {
+  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  ASSERT_GE(alloc_probe::self_check(), 4);
+  Snapshot a;
+  a.add(Vec3(1.0, 0.0, 1.0), Vec3(0.15, 0.02, 0.0), Vec3(0.1, 0.0, 0.0),
+        {static_point(Vec3(1.2, 0.35, 1.0)), dynamic_point(Vec3(1.5, -0.1, 1.0), Vec3(-0.2, 0.0, 0.0))});
+  a.add(Vec3(1.3, 0.2, 1.05), Vec3(0.12, 0.0, 0.01), Vec3(0.0, 0.2, 0.0), {static_point(Vec3(1.3, 0.4, 1.0))});
+  a.add(Vec3(0.8, -0.3, 0.95), Vec3(0.1, 0.05, 0.0));
+  Snapshot b = a;
+  b.add(Vec3(0.7, 0.1, 1.2), Vec3(0.1, 0.0, 0.0));
+  for (const char* extra : {"safety_filter: {enabled: true}", "neighbor_model: current_input", "horizon: 0.15"}) {
+    auto c = make<Controller>(controller("{type: heuristic_cone}", kAll, extra));
+    const Observation oa = a.observation(), ob = b.observation();
+    ControlReport r;
+    c->compute(ob, r);  // first use sizes the workspace
+    c->compute(oa, r);
+    long allocations = 0;
+    {
+      alloc_probe::Scope scope;
+      for (int k = 0; k < 3; ++k) {
+        c->compute(oa, r);
+        c->compute(ob, r);
+      }
+      allocations = scope.count();
+    }
+    EXPECT_EQ(allocations, 0) << extra;
+  }
+}
+
+TEST(GrfPredictive, EdgeCasesAndValidation) {
+  auto c = make<Controller>(controller("{type: uniform}", kGoal));
+  Observation empty;
+  ControlReport rep;
+  rep.candidates = 99;
+  EXPECT_EQ(c->compute(empty, rep), Vec3::Zero());
+  EXPECT_EQ(rep.candidates, 0);
+  Snapshot s;
+  s.add(Vec3(0, 0, 1), Vec3::Zero());
+  Observation no_ref = s.observation();
+  no_ref.reference = nullptr;
+  EXPECT_THROW(c->compute(no_ref, rep), std::invalid_argument);
+  // No energies at all: every candidate ties, the first one wins.
+  auto none = make<Controller>("{type: grf_predictive, sampler: {type: uniform}}");
+  EXPECT_EQ(none->compute(s.observation(), rep), Vec3(0.2, 0.0, 0.0));
+  EXPECT_THROW(make<Controller>(controller("{type: uniform}", kGoal, "horizon: 0")), ConfigError);
+  EXPECT_THROW(make<Controller>(controller("{type: uniform}", kGoal, "neighbor_model: bogus")), ConfigError);
+  EXPECT_THROW(make<Controller>(controller("{type: uniform}", kGoal, "inference: {max_iterations: 0}")), ConfigError);
+  EXPECT_THROW(make<Controller>(controller("{type: uniform}", kGoal, "safety_filter: {margin: -0.1}")), ConfigError);
+  EXPECT_THROW(make<Controller>(std::string("{type: grf_predictive, ") + kGoal + "}"), ConfigError);  // no sampler
+  EXPECT_THROW(make<Controller>(controller("{type: goal_position}", kGoal)), ConfigError);  // not a sampler
+}
+
+}  // namespace
+}  // namespace gibbsflock

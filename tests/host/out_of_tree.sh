@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs gibbsflock into a temporary prefix, builds examples/altitude_band
+# against it with find_package(gibbsflock), and loads the plugin by type name
+# from GIBBSFLOCK_PLUGIN_PATH in a short run.
+set -euo pipefail
+SRC="$1"; BUILD="$2"
+WORK="$(mktemp -d)"; trap 'rm -rf "$WORK"' EXIT
+cmake --install "$BUILD" --prefix "$WORK/prefix" >/dev/null
+cmake -S "$SRC/examples/altitude_band" -B "$WORK/build" -DCMAKE_PREFIX_PATH="$WORK/prefix" >/dev/null
+cmake --build "$WORK/build" -j2 >/dev/null
+test -f "$WORK/build/plugins/libgibbsflock_altitude_band.so"
+export GIBBSFLOCK_PLUGIN_PATH="$WORK/build/plugins"
+GF="$WORK/prefix/bin/gibbsflock"
+"$GF" plugins --describe altitude_band | grep -q "energy altitude_band"
+cat > "$WORK/scene.yaml" <<YAML
+name: band
+time: {dt: 0.05, duration: 3.0}
+arena: {min: [0, -3, 0], max: [16, 3, 3]}
+groups:
+  - name: a
+    count: 2
+    start: [2, 0, 2.5]
+    goal: [3, 0, 1.2]
+    reference: {type: waypoints, speed: 0.2, points: [[2, 0, 2.5], [3, 0, 2.5]]}
+    controller:
+      type: apf_heuristic
+      energies:
+        - {type: altitude_band, k_z: 2, center: 1.2, half_width: 0.2}
+YAML
+"$GF" run "$WORK/scene.yaml" --out "$WORK/out" --quiet --threads 1 >/dev/null
+# The band pulls the robots down from z = 2.5: the last recorded altitude is lower.
+/usr/bin/python3 - "$WORK/out/trajectory.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+first, last = float(rows[0]["pz"]), float(rows[-1]["pz"])
+assert last < first - 0.2, (first, last)
+print("out-of-tree plugin loaded and active: z", round(first, 3), "->", round(last, 3))
+PY

@@ -1,0 +1,85 @@
+// The command line as a user meets it: validate, plugins, run, exit codes.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "support/plugin_test.hpp"
+
+namespace fs = std::filesystem;
+using gibbsflock::testing::run_cli;
+
+namespace {
+const std::string kSrc = GIBBSFLOCK_SOURCE_DIR;
+std::string read(const std::string& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+TEST(Cli, ValidatesEveryShippedSceneAndPreset) {
+  int files = 0;
+  for (const auto& dir : {kSrc + "/scenarios", kSrc + "/scenarios/controllers"})
+    for (const auto& e : fs::directory_iterator(dir)) {
+      if (e.path().extension() != ".yaml") continue;
+      ++files;
+      std::string out;
+      EXPECT_EQ(run_cli("validate " + e.path().string(), &out), 0) << out;
+      EXPECT_NE(out.find("OK " + e.path().string()), std::string::npos) << out;
+    }
+  EXPECT_GE(files, 6);
+}
+
+TEST(Cli, MisspeltKeyInACopyOfDoors) {
+  const std::string dir = gibbsflock::testing::temp_dir("cli_typo");
+  std::string text = read(kSrc + "/scenarios/doors.yaml");
+  const auto pos = text.find("sensing_radius");
+  text.replace(pos, 14, "sensing_radius_");
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
+  std::ofstream(dir + "/doors.yaml") << text;
+  std::string out;
+  EXPECT_EQ(run_cli("validate " + dir + "/doors.yaml", &out), 2) << out;
+  EXPECT_NE(out.find(dir + "/doors.yaml:" + std::to_string(line) + ":"), std::string::npos) << out;
+  EXPECT_NE(out.find("did you mean 'sensing_radius'"), std::string::npos) << out;
+}
+
+TEST(Cli, PluginsListsEveryPluginWithParameters) {
+  std::string out;
+  ASSERT_EQ(run_cli("plugins", &out), 0) << out;
+  for (const char* t : {"energy inter_robot", "energy obstacle_repulsion", "energy obstacle_direction", "energy goal_position",
+                        "energy goal_velocity", "obstacle door_walls", "obstacle boxes", "obstacle cylinders",
+                        "obstacle moving_spheres", "reference waypoints", "controller apf_heuristic"})
+    EXPECT_NE(out.find(t), std::string::npos) << t;
+  EXPECT_NE(out.find("k_a (number) default 12"), std::string::npos) << out;
+  ASSERT_EQ(run_cli("plugins --describe goal_velocity", &out), 0);
+  EXPECT_NE(out.find("k_rv"), std::string::npos);
+  EXPECT_EQ(out.find("inter_robot"), std::string::npos);
+  EXPECT_EQ(run_cli("plugins --describe no_such_plugin", &out), 2);
+}
+
+TEST(Cli, HelpEverywhere) {
+  std::string out;
+  for (const char* cmd : {"--help", "run --help", "validate --help", "plugins --help"}) {
+    EXPECT_EQ(run_cli(cmd, &out), 0) << cmd;
+    EXPECT_NE(out.find("Usage"), std::string::npos) << cmd << out;
+  }
+  EXPECT_NE(out.find("Exit codes"), std::string::npos) << out;  // the footer documents them
+}
+
+TEST(Cli, ExitCodes) {
+  const std::string dir = gibbsflock::testing::temp_dir("cli_codes");
+  std::string out;
+  EXPECT_EQ(run_cli("run", &out), 2) << out;                                   // missing scene
+  EXPECT_EQ(run_cli("run " + dir + "/none.yaml", &out), 2) << out;             // missing file
+  EXPECT_NE(out.find("cannot open"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("run " + kSrc + "/scenarios/doors.yaml --set groups.pink.count=2", &out), 2) << out;
+  const std::string args = "run " + kSrc + "/scenarios/doors.yaml --controller apf_heuristic --set time.duration=1 --quiet --out " + dir + "/r";
+  EXPECT_EQ(run_cli(args, &out), 0) << out;
+  EXPECT_TRUE(fs::exists(dir + "/r/metrics.json"));
+  EXPECT_EQ(run_cli(args, &out), 5) << out;  // exists, no --force
+  EXPECT_NE(out.find("--force"), std::string::npos) << out;
+  EXPECT_EQ(run_cli(args + " --force", &out), 0) << out;
+}

@@ -1,0 +1,79 @@
+#include "support/plugin_test.hpp"
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+
+#include "gibbsflock/config.hpp"
+
+namespace gibbsflock::testing {
+
+Registry& registry() {
+  static Registry* reg = [] {
+    auto* r = new Registry();
+    r->load_directories({GIBBSFLOCK_TEST_PLUGIN_DIR});
+    return r;
+  }();
+  return *reg;
+}
+
+SceneInfo default_scene() {
+  SceneInfo s;
+  s.scene_name = "test";
+  s.seed = 1;
+  s.dt = 0.05;
+  s.duration = 80.0;
+  s.limits = Limits{0.12, 0.3, 0.4, 0.4631};
+  s.arena_min = Vec3(0, -3, 0);
+  s.arena_max = Vec3(16, 3, 3);
+  return s;
+}
+
+Owned<Plugin> make_plugin(const std::string& kind, const std::string& yaml, const SceneInfo& scene) {
+  const ConfigNode node = parse_yaml_string(yaml, "<test>");
+  const PluginEntry entry = validate_plugin(node, kind, registry(), "test");
+  HostBuildContext ctx(registry(), scene);
+  return ctx.create_plugin(entry);
+}
+
+namespace {
+std::vector<std::string>& temp_dirs() {
+  static std::vector<std::string> dirs;
+  return dirs;
+}
+void remove_temp_dirs() {
+  std::error_code ec;
+  for (const auto& x : temp_dirs()) std::filesystem::remove_all(x, ec);
+}
+}  // namespace
+
+std::string temp_dir(const std::string& tag) {
+  namespace fs = std::filesystem;
+  static std::mutex mu;
+  std::lock_guard<std::mutex> lock(mu);
+  std::string tmpl = (fs::temp_directory_path() / ("gibbsflock_" + tag + "_XXXXXX")).string();
+  char* d = mkdtemp(tmpl.data());
+  if (!d) throw std::runtime_error("mkdtemp failed");
+  if (temp_dirs().empty()) std::atexit(remove_temp_dirs);
+  temp_dirs().push_back(d);
+  return d;
+}
+
+int run_cli(const std::string& args, std::string* output) {
+  const std::string cmd = std::string(GIBBSFLOCK_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return -1;
+  std::string out;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  if (output) *output = out;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace gibbsflock::testing

@@ -1,0 +1,41 @@
+// Test support: build plugins from inline YAML through the real registry
+// (dlopen of the build tree's plugins), so tests exercise the same path as a run.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "gibbsflock/controller.hpp"
+#include "gibbsflock/energy.hpp"
+#include "gibbsflock/obstacle.hpp"
+#include "gibbsflock/reference.hpp"
+#include "gibbsflock/registry.hpp"
+#include "gibbsflock/sampler.hpp"
+
+namespace gibbsflock::testing {
+
+// The registry over the build tree's plugin folder (and the test plugins' folder when asked).
+Registry& registry();
+
+// The scene context used when a test does not give one: the paper's limits
+// (r_c 0.12, v_max 0.3, u_max 0.4, r_s 0.4631), dt 0.05, arena [0,16]x[-3,3]x[0,3].
+SceneInfo default_scene();
+
+// Builds a plugin entry of `kind` from inline YAML, e.g. "{type: inter_robot, k_a: 12}",
+// validated against the plugin's declaration, and configures it.
+Owned<Plugin> make_plugin(const std::string& kind, const std::string& yaml,
+                          const SceneInfo& scene = default_scene());
+
+template <class I>
+Owned<I> make(const std::string& yaml, const SceneInfo& scene = default_scene()) {
+  Owned<Plugin> p = make_plugin(I::kKind, yaml, scene);
+  PluginDeleter d = p.get_deleter();
+  return Owned<I>(static_cast<I*>(p.release()), std::move(d));
+}
+
+// A fresh temporary directory, removed at process exit.
+std::string temp_dir(const std::string& tag);
+// Runs the gibbsflock CLI with arguments; returns the exit code, stdout+stderr in *output.
+int run_cli(const std::string& args, std::string* output);
+
+}  // namespace gibbsflock::testing
