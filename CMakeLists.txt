@@ -42,6 +42,10 @@ include(cmake/GibbsflockPlugin.cmake)
 add_subdirectory(framework)
 add_subdirectory(plugins)
 
+if(GIBBSFLOCK_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
 if(GIBBSFLOCK_BUILD_TESTS)
   enable_testing()
   find_package(GTest 1.12 REQUIRED)

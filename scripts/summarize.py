@@ -1,29 +1,17 @@
 #!/usr/bin/python3
-"""Prints the metrics of several runs side by side, beside the paper's numbers."""
+"""Prints a comparison (comparison.json) side by side with the paper's numbers."""
 import json
 import os
 import sys
 
-# The paper's figures for doors with n = 4 per group (scalability table), heuristic controller.
+# The paper's doors figures, n = 4 per group (its scalability table; our method).
 PAPER = {"r_dev": 0.2359, "u_avg": 0.0697, "L_avg": 18.1798, "r_static_min": 0.1600, "r_dynamic_min": 0.2793,
          "t_cal_avg": 0.0375}
-ROWS = [("success", "success"), ("collision events", "collision_events"), ("r_dev [m]", "r_dev"),
-        ("u_avg [m/s^2]", "u_avg"), ("u_avg applied [m/s^2]", "u_avg_applied"), ("L_avg [m]", "L_avg"),
-        ("r_static_min [m]", "r_static_min"), ("r_dynamic_min [m]", "r_dynamic_min"),
-        ("r_inter_min [m]", "r_inter_min"), ("t_cal_avg [s]", "t_cal_avg"), ("candidates/robot-step", "candidates"),
-        ("iterations/robot-step", "iterations")]
-
-
-def value(m, key):
-    if key in ("success", "collision_events"):
-        return m[key]
-    if key == "t_cal_avg":
-        return m["timing"]["t_cal_avg"]
-    if key == "candidates":
-        return m["controller_stats"]["candidates_per_robot_step"]
-    if key == "iterations":
-        return m["controller_stats"]["iterations_per_robot_step"]
-    return m["overall"][key]
+ROWS = [("r_dev [m]", "r_dev"), ("u_avg [m/s^2]", "u_avg"), ("u_avg applied [m/s^2]", "u_avg_applied"),
+        ("L_avg [m]", "L_avg"), ("r_static_min [m]", "r_static_min"), ("r_dynamic_min [m]", "r_dynamic_min"),
+        ("r_inter_min [m]", "r_inter_min"), ("steady nn distance [m]", "steady_nn_distance"),
+        ("t_cal_avg [s]", "t_cal_avg"), ("candidates/robot-step", "candidates_per_robot_step"),
+        ("iterations/robot-step", "iterations_per_robot_step")]
 
 
 def fmt(v):
@@ -37,21 +25,30 @@ def fmt(v):
 
 
 def main():
-    out, names = sys.argv[1], sys.argv[2:]
-    runs = {}
-    for n in names:
-        path = os.path.join(out, n, "metrics.json")
-        if os.path.exists(path):
-            with open(path) as f:
-                runs[n] = json.load(f)
-    cols = list(runs) + ["paper (n=4)"]
-    width = max(len(c) for c in cols) + 2
-    print("metric".ljust(24) + "".join(c.rjust(width) for c in cols))
+    out = sys.argv[1]
+    path = os.path.join(out, "comparison.json")
+    if not os.path.exists(path):
+        sys.exit(f"error: {path} not found")
+    with open(path) as f:
+        c = json.load(f)
+    names = c["controllers"]
+    cols = names + ["paper (n=4)"]
+    width = max(12, max(len(n) for n in cols) + 2)
+    print(f"doors, seeds {c['seeds']}: mean over seeds")
+    print("metric".ljust(24) + "".join(n.rjust(width) for n in cols))
+    res = c["results"]
+    print("success rate".ljust(24) + "".join(f"{100 * res[n]['success_rate']:.0f} %".rjust(width) for n in names))
+    for rule in ("inter_robot", "static", "dynamic"):
+        print(f"collisions {rule}".ljust(24) + "".join(str(res[n]["collision_events"].get(rule, 0)).rjust(width) for n in names))
     for label, key in ROWS:
-        cells = [fmt(value(runs[n], key)) for n in runs] + [fmt(PAPER.get(key))]
-        print(label.ljust(24) + "".join(c.rjust(width) for c in cells))
-    print("\nThe paper's t_cal_avg is MATLAB on an i7-8550U; ours is C++ on this machine (not comparable as times).")
-    print("Results: " + out)
+        cells = [fmt(res[n]["mean"].get(key)) for n in names] + [fmt(PAPER.get(key))]
+        print(label.ljust(24) + "".join(x.rjust(width) for x in cells))
+    print("\nThe paper's t_cal_avg is MATLAB on an i7-8550U; ours is C++ on this machine: times are not comparable.")
+    print("The paper's commanded u_avg cannot be reached without a zero candidate (|u| >= u_max/n_u = 0.2): docs/deviations.md.")
+    figs = sorted(f for f in os.listdir(out) if f.startswith("fig_") and f.endswith(".png"))
+    print("Table: " + os.path.join(out, "comparison.md"))
+    if figs:
+        print("Figures: " + ", ".join(os.path.join(out, f) for f in figs))
 
 
 if __name__ == "__main__":

@@ -27,3 +27,13 @@ endforeach()
 add_test(NAME out_of_tree_plugin
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/out_of_tree.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 600)
+
+# The figure script on a short run, a comparison and a sweep.
+add_test(NAME figures COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/test_figures.sh $<TARGET_FILE:gibbsflock_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(figures PROPERTIES TIMEOUT 300)
+
+# The bad-input catalogue (tests/bad_inputs/*.yaml).
+add_test(NAME bad_input_catalogue
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/run_catalogue.py $<TARGET_FILE:gibbsflock_cli>
+          ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs ${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins ${PROJECT_SOURCE_DIR})
+set_tests_properties(bad_input_catalogue PROPERTIES TIMEOUT 600)

@@ -39,8 +39,9 @@ struct SceneArgs {
   int64_t seed = -1;
 };
 
-void add_scene_args(CLI::App* cmd, SceneArgs& a) {
-  cmd->add_option("scene", a.file, "scene YAML file")->required();
+void add_scene_args(CLI::App* cmd, SceneArgs& a, bool required = true) {
+  auto* opt = cmd->add_option("scene", a.file, "scene YAML file");
+  if (required) opt->required();
   cmd->add_option("--controller", a.controller, "controller preset for every group (e.g. grf_heuristic)");
   cmd->add_option("--set", a.sets, "override PATH=VALUE (e.g. groups.*.controller.sampler.k_u=0.3); repeatable")
       ->take_all();
@@ -196,7 +197,7 @@ int main(int argc, char** argv) {
   bool force = false, quiet = false;
   int threads = default_threads();
   CLI::App* run = app.add_subcommand("run", "run a scene and write metrics.json, trajectory.csv and config.yaml");
-  add_scene_args(run, run_args);
+  add_scene_args(run, run_args, false);  // optional with --sweep scene=...
   run->add_option("--out", out_dir, "result folder (default results/<scene>[-<controller>]-seed<N>)");
   run->add_flag("--force", force, "replace an existing result folder");
   run->add_option("--threads", threads, "threads across robots (default: all cores)")->check(CLI::PositiveNumber);
@@ -206,6 +207,9 @@ int main(int argc, char** argv) {
   std::string run_seeds;
   bool run_figures = false;
   run->add_option("--sweep", sweep, "PATH=V1,V2,...: one run per value (and per seed of --seeds); writes sweep.json/.md");
+  std::string sweep_labels, sweep_label_name;
+  run->add_option("--sweep-labels", sweep_labels, "with --sweep: labels of the values for tables and plots (e.g. 2,4,6,8)");
+  run->add_option("--sweep-name", sweep_label_name, "with --sweep: name of the swept quantity (e.g. robots_per_group)");
   run->add_option("--seeds", run_seeds, "with --sweep: seeds, e.g. 1-5 (default: the scene's)");
   run->add_flag("--figures", run_figures, "write the figures (scripts/figures.py) into the result folder");
 
@@ -222,6 +226,16 @@ int main(int argc, char** argv) {
   compare->add_flag("--force", cmp_force, "replace existing result folders");
   compare->add_flag("--quiet", cmp_quiet, "no progress output");
   compare->add_flag("--no-figures", cmp_no_figures, "skip the figures");
+
+  SceneArgs plan_args;
+  std::string plan_group, plan_out;
+  bool plan_force = false, plan_figures = true;
+  CLI::App* plan = app.add_subcommand("plan", "build each group's reference (e.g. OMPL through the openings) and write it");
+  add_scene_args(plan, plan_args);
+  plan->add_option("--group", plan_group, "only this group");
+  plan->add_option("--out", plan_out, "folder (default results/plan-<scene>)");
+  plan->add_flag("--force", plan_force, "replace an existing folder");
+  plan->add_flag("!--no-figures", plan_figures, "skip the figure");
 
   std::string describe;
   CLI::App* plugins = app.add_subcommand("plugins", "list the plugins found, with their parameters");
@@ -261,6 +275,42 @@ int main(int argc, char** argv) {
       std::cout << "OK " << val_args.file << " (" << sim.robot_count() << " robots, " << sim.groups().size()
                 << " groups, " << sim.world().shapes().size() << " static shapes, " << sim.total_steps() << " steps)\n";
       return kOk;
+    }
+
+    if (*plan) {
+      const LoadedScene scene = load_scene(plan_args.file, scene_options(plan_args), registry);
+      Simulation sim(scene, registry, 1);
+      if (plan_out.empty()) plan_out = "results/plan-" + scene.params.get_string("name");
+      bool found = plan_group.empty();
+      for (const auto& g : sim.groups()) found = found || g.name == plan_group;
+      if (!found) throw ConfigError(SourceLoc{"--group " + plan_group, 0, 0}, "", "no group named '" + plan_group + "'");
+      prepare_output_dir(plan_out, plan_force);
+      write_file_atomic((fs::path(plan_out) / "scene.json").string(), sim.scene_geometry_json());
+      write_file_atomic((fs::path(plan_out) / "config.yaml").string(), effective_config_yaml(scene));
+      nlohmann::json summary = nlohmann::json::object();
+      for (const auto& g : sim.groups()) {
+        if (!plan_group.empty() && g.name != plan_group) continue;
+        const double t_end = std::min(g.reference->end_time(), 1e5);
+        std::string csv = "t,px,py,pz,vx,vy,vz\n";
+        double length = 0.0;
+        Vec3 prev = g.reference->sample(0.0).p;
+        for (const auto& [t, x] : g.reference->tabulate(sim.dt(), t_end)) {
+          csv += format_double(t);
+          for (const Vec3* v : {&x.p, &x.v})
+            for (int a = 0; a < 3; ++a) csv += "," + format_double((*v)[a]);
+          csv += "\n";
+          length += (x.p - prev).norm();
+          prev = x.p;
+        }
+        write_file_atomic((fs::path(plan_out) / ("reference_" + g.name + ".csv")).string(), csv);
+        summary[g.name] = {{"reference", g.reference->type_name()}, {"build_seconds", g.reference_build_seconds},
+                           {"end_time", t_end}, {"length", length}};
+        std::cout << g.name << ": " << g.reference->type_name() << " reference, " << fmt(length, 2) << " m, ends at t = "
+                  << fmt(t_end, 1) << " s, built in " << fmt(g.reference_build_seconds, 3) << " s\n";
+      }
+      write_file_atomic((fs::path(plan_out) / "plan.json").string(), summary.dump(2) + "\n");
+      std::cout << "plan: " << plan_out << "\n";
+      return plan_figures ? make_figures(plan_out) : kOk;
     }
 
     if (*compare) {
@@ -309,25 +359,33 @@ int main(int argc, char** argv) {
       return cmp_no_figures ? kOk : make_figures(cmp_out);
     }
 
+    if (*run && run_args.file.empty() && (sweep.rfind("scene=", 0) != 0))
+      throw ConfigError(SourceLoc{"run", 0, 0}, "", "a scene file is required (or --sweep scene=A.yaml,B.yaml)");
     if (*run && !sweep.empty()) {
       const auto eq = sweep.find('=');
       if (eq == std::string::npos || eq == 0)
         throw ConfigError(SourceLoc{"--sweep " + sweep, 0, 0}, "", "expected PATH=V1,V2,...");
       const std::string path = sweep.substr(0, eq);
       const auto values = split_list(sweep.substr(eq + 1));
+      // `scene=A.yaml,B.yaml` sweeps over scene files (e.g. the scalability family).
+      const bool over_scenes = path == "scene";
+      const auto labels = sweep_labels.empty() ? values : split_list(sweep_labels);
+      if (labels.size() != values.size())
+        throw ConfigError(SourceLoc{"--sweep-labels " + sweep_labels, 0, 0}, "", "needs one label per sweep value");
       if (values.empty()) throw ConfigError(SourceLoc{"--sweep " + sweep, 0, 0}, "", "no values given");
       std::vector<uint64_t> seeds;
       if (!run_seeds.empty()) seeds = parse_seeds(run_seeds);
       std::vector<BatchJob> jobs;
       SweepInput in;
-      in.parameter = path;
-      in.values = values;
+      in.parameter = sweep_label_name.empty() ? path : sweep_label_name;
+      in.values = labels;
       for (const auto& v : values) {
         in.dirs.emplace_back();
         const std::vector<uint64_t> ss = seeds.empty() ? std::vector<uint64_t>{0} : seeds;
         for (uint64_t seed : ss) {
           SceneArgs a = run_args;
-          a.sets.push_back(path + "=" + v);
+          if (over_scenes) a.file = v;
+          else a.sets.push_back(path + "=" + v);
           if (!seeds.empty()) a.seed = static_cast<int64_t>(seed);
           BatchJob job{load_scene(a.file, scene_options(a), registry), ""};
           in.scene_name = job.scene.params.get_string("name");

@@ -78,6 +78,8 @@ std::string Simulation::metrics_json(double wall_seconds) const {
     gj["final_max_robot_goal_distance"] = worst;
     gj["time_to_goal"] = gm.time_to_goal >= 0 ? json(gm.time_to_goal) : json(nullptr);
     gj["at_goal"] = pos_ok;
+    gj["reference_type"] = g.reference->type_name();
+    gj["reference_build_seconds"] = g.reference_build_seconds;
     groups[g.name] = gj;
     all_success = all_success && pos_ok;
     sum_rdev += gj["r_dev"].get<double>();

@@ -124,7 +124,8 @@ void load_declared_libraries(const ConfigNode& n, const std::string& dir, Regist
       try {
         reg.load_library(fs::absolute(p).lexically_normal().string());
       } catch (const PluginLoadError& e) {
-        throw ConfigError(lib->loc, "library", e.what());
+        // Still a plugin-loading failure (exit 3), located at the YAML key that asked for it.
+        throw PluginLoadError(lib->loc.str() + ": library: " + e.what());
       }
     }
     for (const auto& [k, v] : n.entries) load_declared_libraries(v, dir, reg);
@@ -147,6 +148,7 @@ void check_scene(const Params& s) {
   if (robot.get_double("sensing_radius") <= 2 * robot.get_double("radius"))
     robot.fail("sensing_radius", "sensing radius must exceed the robot diameter 2*radius, or collisions go unseen");
   std::set<std::string> names;
+  if (s.get_records("groups").empty()) s.fail("groups", "a scene needs at least one group");
   for (const Params& g : s.get_records("groups")) {
     const std::string& name = g.get_string("name");
     if (name.empty()) g.fail("name", "a group name may not be empty");

@@ -118,7 +118,9 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int t
     ginfo.start = rt.start;
     ginfo.goal = rt.goal;
     HostBuildContext ctx(registry, ginfo);
+    const auto r0 = std::chrono::steady_clock::now();
     rt.reference = ctx.create<Reference>(g.get_plugin("reference"));
+    rt.reference_build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
     const PluginEntry& ce = g.get_plugin("controller");
     rt.controller_type = ce.type;
     // A square lattice in the horizontal plane, centred on the start point.
@@ -347,6 +349,23 @@ void Simulation::control() {
     max_iterations_ = std::max(max_iterations_, reports_[ui].iterations);
   }
   ++control_steps_;
+}
+
+Vec3 Simulation::compute_control(int i, ControlReport& report) {
+  const size_t ui = static_cast<size_t>(i);
+  auto& clique = cliques_[ui];
+  clique.clear();
+  clique.push_back(agents_[ui]);
+  for (int j : neighbours_[ui]) clique.push_back(agents_[static_cast<size_t>(j)]);
+  Observation obs;
+  obs.t = time();
+  obs.dt = dt_;
+  obs.step = step_;
+  obs.limits = limits_;
+  obs.clique = std::span<const Agent>(clique.data(), clique.size());
+  obs.reference = groups_[static_cast<size_t>(group_of_[ui])].reference.get();
+  report = ControlReport{};
+  return controllers_[ui]->compute(obs, report);
 }
 
 void Simulation::integrate() {

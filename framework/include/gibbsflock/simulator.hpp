@@ -40,6 +40,7 @@ struct GroupRuntime {
   Vec3 goal = Vec3::Zero();
   std::string controller_type;
   Owned<Reference> reference;
+  double reference_build_seconds = 0.0;  // wall time to build the reference (planning time for planners)
 };
 
 // Per-rule safety bookkeeping: robot-steps in violation and onsets per robot.
@@ -93,6 +94,10 @@ class Simulation {
   const World& world() const { return *world_; }
   const Limits& limits() const { return limits_; }
   int threads() const { return threads_; }
+
+  // Computes robot i's control from the last perception without changing the
+  // state (benchmarks; step() does the real thing for every robot).
+  Vec3 compute_control(int i, ControlReport& report);
 
   // Runs perception on the current state (step() does this itself).
   void sense() { perceive(); }

@@ -1,0 +1,85 @@
+// Control-step benchmarks on the door scene: one robot's control step and one
+// whole step (perception + every robot's control + integration), per
+// controller preset, with candidates / iterations / energy evaluations as
+// counters. Run: build/bin/bench_control --benchmark_min_time=0.5
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "gibbsflock/registry.hpp"
+#include "gibbsflock/scene.hpp"
+#include "gibbsflock/simulator.hpp"
+
+using namespace gibbsflock;
+
+namespace {
+
+Registry& registry() {
+  static Registry* r = [] {
+    auto* reg = new Registry();
+    reg->load_directories(Registry::default_search_path({}));
+    return reg;
+  }();
+  return *r;
+}
+
+std::unique_ptr<Simulation> doors_at(const std::string& preset, double t, const std::string& scene = "doors") {
+  SceneOptions o;
+  o.controller = preset;
+  const LoadedScene s = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/" + scene + ".yaml", o, registry());
+  auto sim = std::make_unique<Simulation>(s, registry(), 1);
+  while (sim->time() < t - 1e-9) sim->step();
+  sim->sense();
+  return sim;
+}
+
+const char* kPresets[] = {"grf_heuristic", "grf_uniform", "apf_heuristic", "olfati_saber", "vasarhelyi"};
+
+// One robot's control step at t = 28 s: the two groups meet between the walls.
+void BM_RobotControl(benchmark::State& state) {
+  const std::string preset = kPresets[state.range(0)];
+  if (find_preset(preset, "").empty()) {
+    state.SkipWithError(("preset not found: " + preset).c_str());
+    return;
+  }
+  auto sim = doors_at(preset, 28.0);
+  ControlReport rep;
+  int robot = 0;
+  for (int i = 0; i < sim->robot_count(); ++i)
+    if (sim->neighbours(i).size() > sim->neighbours(robot).size()) robot = i;  // the busiest clique
+  for (auto _ : state) benchmark::DoNotOptimize(sim->compute_control(robot, rep));
+  state.SetLabel(preset);
+  state.counters["clique"] = static_cast<double>(sim->neighbours(robot).size() + 1);
+  state.counters["candidates"] = static_cast<double>(rep.candidates);
+  state.counters["iterations"] = static_cast<double>(rep.iterations);
+  state.counters["energy_evals"] = static_cast<double>(rep.energy_evaluations);
+}
+BENCHMARK(BM_RobotControl)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+
+// A whole step of doors (8 robots) averaged over the first 40 s.
+void BM_DoorsStep(benchmark::State& state) {
+  const std::string preset = kPresets[state.range(0)];
+  if (find_preset(preset, "").empty()) {
+    state.SkipWithError(("preset not found: " + preset).c_str());
+    return;
+  }
+  auto sim = doors_at(preset, 0.0);
+  int64_t steps = 0;
+  for (auto _ : state) {
+    if (sim->time() >= 40.0) {
+      state.PauseTiming();
+      sim = doors_at(preset, 0.0);
+      state.ResumeTiming();
+    }
+    sim->step();
+    ++steps;
+  }
+  state.SetLabel(preset);
+  state.counters["real_time_factor"] =
+      benchmark::Counter(static_cast<double>(steps) * sim->dt(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DoorsStep)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
