@@ -41,6 +41,7 @@ include(cmake/GibbsflockPlugin.cmake)
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
+add_subdirectory(planners)
 
 if(GIBBSFLOCK_BUILD_BENCH)
   add_subdirectory(bench)

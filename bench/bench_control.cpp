@@ -80,6 +80,33 @@ void BM_DoorsStep(benchmark::State& state) {
 }
 BENCHMARK(BM_DoorsStep)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
+// A whole step of the scaling scene with N robots (grf_heuristic), after 10 s
+// of flight; time per robot-step is the figure to compare across N.
+void BM_ScaleStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  SceneOptions o;
+  o.overrides = {parse_override("groups.flock.count=" + std::to_string(n))};
+  const LoadedScene s = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/scale.yaml", o, registry());
+  auto sim = std::make_unique<Simulation>(s, registry(), threads);
+  while (sim->time() < 10.0 - 1e-9) sim->step();
+  int64_t steps = 0;
+  for (auto _ : state) {
+    sim->step();
+    ++steps;
+  }
+  state.counters["robots"] = n;
+  state.counters["threads"] = threads;
+  state.counters["s_per_robot_step"] =
+      benchmark::Counter(static_cast<double>(steps) * n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["real_time_factor"] =
+      benchmark::Counter(static_cast<double>(steps) * sim->dt(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ScaleStep)
+    ->ArgsProduct({{8, 64, 256, 1000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -177,6 +177,13 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int t
   group_metrics_.assign(groups_.size(), GroupMetrics{});
   robot_cell_.assign(n, 0);
   cell_items_.assign(n, 0);
+  // Room for the densest perception we expect, so the step loop does not grow
+  // buffers (robots packed at the lattice spacing see at most ~30 within r_s).
+  for (size_t i = 0; i < n; ++i) {
+    neighbours_[i].reserve(32);
+    cliques_[i].reserve(33);
+    obstacles_[i].reserve(world_->shapes().size() + dynamic_.size() + 32);
+  }
 
   cell_ = std::max(limits_.sensing_radius + max_dynamic_radius, 1e-3);
   // The grid covers the arena plus a margin; robots outside fall in the border cells.
@@ -281,7 +288,8 @@ void Simulation::perceive() {
   // position so that the list does not depend on the grid layout.
   auto canonical = [&](int i) {
     auto& obs = obstacles_[static_cast<size_t>(i)];
-    std::stable_sort(obs.begin(), obs.end(), [](const BetaPoint& a, const BetaPoint& b) {
+    // std::sort (no buffer, unlike stable_sort); the order is total up to identical points.
+    std::sort(obs.begin(), obs.end(), [](const BetaPoint& a, const BetaPoint& b) {
       if (a.dynamic != b.dynamic) return !a.dynamic;
       if (a.source != b.source) return a.source < b.source;
       if (a.p.x() != b.p.x()) return a.p.x() < b.p.x();

@@ -55,20 +55,40 @@ StaticWorld::StaticWorld(std::vector<std::shared_ptr<const StaticShape>> shapes,
 
 StaticWorld::~StaticWorld() = default;
 
+namespace {
+// One query sphere per thread, reused: the step loop must not allocate, and
+// concurrent calls must share nothing mutable.
+fcl::CollisionObjectd& query_object(const Vec3& p, double range) {
+  thread_local std::shared_ptr<fcl::Sphered> sphere = std::make_shared<fcl::Sphered>(1.0);
+  thread_local fcl::CollisionObjectd query(sphere, fcl::Transform3d::Identity());
+  if (sphere->radius != range) {
+    sphere->radius = range;
+    sphere->computeLocalAABB();
+  }
+  query.setTransform(fcl::Transform3d(Eigen::Translation3d(p)));
+  query.computeAABB();  // setTransform does not recompute it (FCL #40)
+  return query;
+}
+}  // namespace
+
+void StaticWorld::candidates_into(const Vec3& p, double range, std::vector<int>& indices) const {
+  indices.clear();
+  if (shapes_.empty() || !(range >= 0.0) || !p.allFinite()) return;
+  CandidateData data{&indices};
+  manager_->collide(&query_object(p, range), &data, &record_candidate);
+  std::sort(indices.begin(), indices.end());
+}
+
 std::vector<int> StaticWorld::candidates(const Vec3& p, double range) const {
   std::vector<int> indices;
-  if (shapes_.empty() || !(range >= 0.0) || !p.allFinite()) return indices;
-  // A per-call query object, so concurrent calls share nothing mutable.
-  fcl::CollisionObjectd query(std::make_shared<fcl::Sphered>(range), fcl::Transform3d(Eigen::Translation3d(p)));
-  query.computeAABB();
-  CandidateData data{&indices};
-  manager_->collide(&query, &data, &record_candidate);
-  std::sort(indices.begin(), indices.end());
+  candidates_into(p, range, indices);
   return indices;
 }
 
 void StaticWorld::static_points(const Vec3& p, double range, std::vector<BetaPoint>& out) const {
-  for (int k : candidates(p, range)) {
+  thread_local std::vector<int> indices;
+  candidates_into(p, range, indices);
+  for (int k : indices) {
     const Vec3 c = shapes_[static_cast<size_t>(k)]->closest_point(p);
     if ((p - c).norm() <= range) {
       BetaPoint b;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 
 #include <Eigen/Geometry>  // cross()
 
@@ -28,6 +29,10 @@ class ObstacleDirection final : public Energy {
                         "highest-risk level k_rho of the transition rho")
             .open_lower(),
         ParamSpec::positive("k_ob", 10.0, "m/s^2", "bypass gain k_ob of u_gob"),
+        ParamSpec::choice("u_go", "sum", {"sum", "per_obstacle"},
+                          "reference direction of psi_od: sum = the direction of sum_beta (u_gob + u_gor) over all "
+                          "perceived obstacles (algorithm.md); per_obstacle = each beta's own: its bypass "
+                          "direction v_ob at t if beta is in the risk cone at t, else away from beta"),
     };
   }
 
@@ -37,6 +42,7 @@ class ObstacleDirection final : public Energy {
     delta_ = p.get_double("delta");
     k_rho_ = p.get_double("k_rho");
     k_ob_ = p.get_double("k_ob");
+    per_obstacle_ = p.get_string("u_go") == "per_obstacle";
     lambda_ = 1.0 / (1.0 + k_delta_);
   }
 
@@ -46,28 +52,8 @@ class ObstacleDirection final : public Energy {
     const double r_c = in.limits.radius;
     Vec3 u = Vec3::Zero();
     for (const BetaPoint& b : in.self.obstacles) {
-      const Vec3 pib = pi - b.p;
-      const Vec3 vib = vi - b.v;
-      const double dp = pib.norm(), dv = vib.norm();
-      if (dp < kTiny || dv < kTiny || -pib.dot(vib) <= 0.0) continue;  // at rest relative to it, or moving away
-      const double theta = angle_to_obstacle(pib, vib, dp, dv);
-      const double theta3 = theta_III(dp, b.radius + r_c);
-      if (!(theta < theta3)) continue;  // outside the risk cone: no bypass
-      const Vec3 L1 = -pib / dp;
-      Vec3 L3 = -pib.cross(vib);
-      const double c = L3.norm();
-      if (c > kParallel * dp * dv) {
-        L3 /= c;
-      } else {
-        // Head-on: a fixed world axis (z, or x if L1 is vertical), made orthogonal
-        // to L1, so that two robots meeting head-on each turn to their own left.
-        L3 = Vec3::UnitZ() - L1.z() * L1;
-        if (L3.norm() < 1e-6) L3 = Vec3::UnitX() - L1.x() * L1;
-        L3.normalize();
-      }
-      const Vec3 L2 = L3.cross(L1);
-      const Vec3 v_ob = std::cos(theta3) * L1 + std::sin(theta3) * L2;
-      u += (k_ob_ / v_ob.norm()) * v_ob;
+      Vec3 v_ob;
+      if (bypass(pi, vi, b, r_c, v_ob)) u += k_ob_ * v_ob;
     }
     sum.total += u;
     sum.avoidance += u;
@@ -75,6 +61,10 @@ class ObstacleDirection final : public Energy {
 
   void add_unary(const UnaryInput& in, const Eigen::Ref<const Eigen::Matrix3Xd>& p,
                  const Eigen::Ref<const Eigen::Matrix3Xd>& v, Eigen::Ref<Eigen::VectorXd> out) const override {
+    if (per_obstacle_) {
+      add_unary_per_obstacle(in, p, v, out);
+      return;
+    }
     const double r_c = in.limits.radius;
     const double ug = in.u_avoid.norm();
     if (ug < kTiny) return;  // no reference direction: the angle term is 0 for every candidate
@@ -95,6 +85,64 @@ class ObstacleDirection final : public Energy {
   }
 
  private:
+  // psi_od = sum_beta k_od rho_beta (exp(angle(v, u_go,beta)) - 1), u_go,beta
+  // fixed at t from the member's state and beta at t (in.member.obstacles[k]
+  // is in.obstacles[k] before the move to t + H).
+  void add_unary_per_obstacle(const UnaryInput& in, const Eigen::Ref<const Eigen::Matrix3Xd>& p,
+                              const Eigen::Ref<const Eigen::Matrix3Xd>& v, Eigen::Ref<Eigen::VectorXd> out) const {
+    const double r_c = in.limits.radius;
+    const std::span<const BetaPoint> now = in.member.obstacles;
+    const size_t nb = in.obstacles.size();
+    for (size_t k = 0; k < nb; ++k) {
+      const BetaPoint& b = in.obstacles[k];
+      const BetaPoint& b_now = k < now.size() ? now[k] : b;
+      Vec3 ref;
+      if (!bypass(in.member.state.p, in.member.state.v, b_now, r_c, ref)) {
+        ref = in.member.state.p - b_now.p;  // no bypass direction: away from beta (the u_gor direction)
+        const double d = ref.norm();
+        if (d < kTiny) continue;
+        ref /= d;
+      }
+      for (Eigen::Index m = 0; m < p.cols(); ++m) {
+        const double vm = v.col(m).norm();
+        if (vm < kTiny) continue;
+        const double risk = rho_of(p.col(m) - b.p, v.col(m) - b.v, b.radius + r_c);
+        if (risk == 0.0) continue;
+        const double cosang = std::clamp(v.col(m).dot(ref) / vm, -1.0, 1.0);
+        out(m) += k_od_ * risk * (std::exp(std::acos(cosang)) - 1.0);
+      }
+    }
+  }
+
+  // The unit bypass direction v_ob of eq:heuristic obstacle avoidance for a
+  // robot at (pi, vi) and beta-point b; false outside the risk cone (or at
+  // rest relative to b, or moving away), where there is no bypass.
+  bool bypass(const Vec3& pi, const Vec3& vi, const BetaPoint& b, double r_c, Vec3& v_ob_out) const {
+    const Vec3 pib = pi - b.p;
+    const Vec3 vib = vi - b.v;
+    const double dp = pib.norm(), dv = vib.norm();
+    if (dp < kTiny || dv < kTiny || -pib.dot(vib) <= 0.0) return false;  // at rest relative to it, or moving away
+    const double theta = angle_to_obstacle(pib, vib, dp, dv);
+    const double theta3 = theta_III(dp, b.radius + r_c);
+    if (!(theta < theta3)) return false;  // outside the risk cone: no bypass
+    const Vec3 L1 = -pib / dp;
+    Vec3 L3 = -pib.cross(vib);
+    const double c = L3.norm();
+    if (c > kParallel * dp * dv) {
+      L3 /= c;
+    } else {
+      // Head-on: a fixed world axis (z, or x if L1 is vertical), made orthogonal
+      // to L1, so that two robots meeting head-on each turn to their own left.
+      L3 = Vec3::UnitZ() - L1.z() * L1;
+      if (L3.norm() < 1e-6) L3 = Vec3::UnitX() - L1.x() * L1;
+      L3.normalize();
+    }
+    const Vec3 L2 = L3.cross(L1);
+    const Vec3 v_ob = std::cos(theta3) * L1 + std::sin(theta3) * L2;
+    v_ob_out = v_ob / v_ob.norm();
+    return true;
+  }
+
   // theta_ib: angle between the relative velocity and the direction to the obstacle.
   static double angle_to_obstacle(const Vec3& pib, const Vec3& vib, double dp, double dv) {
     return std::acos(std::clamp(-pib.dot(vib) / (dp * dv), -1.0, 1.0));
@@ -122,6 +170,7 @@ class ObstacleDirection final : public Energy {
 
   double k_od_ = 10.0, k_delta_ = 0.5, delta_ = 0.3, k_rho_ = 2.0, k_ob_ = 10.0;
   double lambda_ = 1.0 / 1.5;
+  bool per_obstacle_ = false;
 };
 
 }  // namespace

@@ -40,6 +40,7 @@ class StaticWorld final : public World {
   std::vector<int> candidates(const Vec3& p, double range) const;
 
  private:
+  void candidates_into(const Vec3& p, double range, std::vector<int>& indices) const;
   std::vector<std::shared_ptr<const StaticShape>> shapes_;
   std::vector<Opening> openings_;
   Vec3 arena_min_, arena_max_;

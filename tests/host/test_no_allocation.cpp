@@ -1,0 +1,42 @@
+// The step loop allocates nothing once warmed up: perception, every robot's
+// control (the paper's controller and the baselines) and integration.
+#include <gtest/gtest.h>
+
+#include "gibbsflock/simulator.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/plugin_test.hpp"
+
+using namespace gibbsflock;
+
+namespace {
+long allocations_in_steps(const std::string& preset, int threads, int warm, int measured) {
+  SceneOptions o;
+  o.controller = preset;
+  const LoadedScene s =
+      load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/doors.yaml", o, gibbsflock::testing::registry());
+  Simulation sim(s, gibbsflock::testing::registry(), threads);
+  for (int k = 0; k < warm; ++k) sim.step();
+  alloc_probe::Scope scope;
+  for (int k = 0; k < measured; ++k) sim.step();
+  return scope.count();
+}
+}  // namespace
+
+TEST(NoAllocation, CounterSeesAllocations) {
+  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  EXPECT_EQ(alloc_probe::self_check(), 4);
+}
+
+TEST(NoAllocation, WarmedUpStepsDoNotAllocate) {
+  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  // Warm up through the crossing (cliques and obstacle lists reach their largest
+  // sizes), then measure steps that still see walls, pillars and the other group.
+  for (const char* preset : {"grf_heuristic", "grf_uniform", "apf_heuristic", "olfati_saber", "vasarhelyi"}) {
+    EXPECT_EQ(allocations_in_steps(preset, 1, 700, 100), 0) << preset;
+  }
+}
+
+TEST(NoAllocation, WithThreads) {
+  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  EXPECT_EQ(allocations_in_steps("grf_heuristic", 2, 700, 100), 0);
+}
