@@ -91,7 +91,9 @@ int64_t default_iterations(const std::string& planner) {
 }
 
 std::string fmt_point(const Vec3& p) {
-  return "(" + json_number(p.x()) + ", " + json_number(p.y()) + ", " + json_number(p.z()) + ")";
+  std::string s(1, '(');  // appended piece by piece (GCC 12 warns falsely on "(" + std::string)
+  for (int a = 0; a < 3; ++a) s.append(a ? ", " : "").append(json_number(p[a]));
+  return s.append(")");
 }
 
 std::string fmt_seconds(double s) {

@@ -1,6 +1,7 @@
 #include "gibbsflock/scene.hpp"
 
 #include <cstdlib>
+#include <iostream>
 #include <filesystem>
 #include <set>
 
@@ -111,26 +112,35 @@ void substitute_presets(ConfigNode& root, const std::string& scene_dir, std::vec
   }
 }
 
-void load_declared_libraries(const ConfigNode& n, const std::string& dir, Registry& reg) {
+void load_declared_libraries(const ConfigNode& n, const std::string& dir, Registry& reg, bool allowed) {
   if (n.is_map()) {
     const ConfigNode* lib = n.get("library");
     if (lib && lib->is_scalar() && n.get("type")) {
+      if (!allowed) throw ConfigError(lib->loc, "library", "`library:` is not allowed here");
       fs::path p(lib->scalar);
+      // Only files named like plugins are ever opened: dlopen runs a library's
+      // initialisers, so a scene must not be able to load arbitrary code.
+      const std::string fname = p.filename().string();
+      if (fname.rfind("libgibbsflock_", 0) != 0 || p.extension() != ".so")
+        throw PluginLoadError(lib->loc.str() + ": library: '" + lib->scalar +
+                              "' is not a plugin file name (expected libgibbsflock_<name>.so); refusing to load it");
       if (p.is_relative()) {
         // Relative to the YAML file that wrote it, never the current directory.
         const fs::path base = lib->loc.file.rfind("--set", 0) == 0 ? fs::path(dir) : fs::path(lib->loc.file).parent_path();
         p = base / p;
       }
       try {
-        reg.load_library(fs::absolute(p).lexically_normal().string());
+        const std::string resolved = fs::absolute(p).lexically_normal().string();
+        std::cerr << "loading plugin library " << resolved << " (" << lib->loc.str() << ")\n";
+        reg.load_library(resolved);
       } catch (const PluginLoadError& e) {
         // Still a plugin-loading failure (exit 3), located at the YAML key that asked for it.
         throw PluginLoadError(lib->loc.str() + ": library: " + e.what());
       }
     }
-    for (const auto& [k, v] : n.entries) load_declared_libraries(v, dir, reg);
+    for (const auto& [k, v] : n.entries) load_declared_libraries(v, dir, reg, allowed);
   } else if (n.is_seq()) {
-    for (const auto& i : n.items) load_declared_libraries(i, dir, reg);
+    for (const auto& i : n.items) load_declared_libraries(i, dir, reg, allowed);
   }
 }
 
@@ -188,7 +198,7 @@ LoadedScene finish(ConfigNode tree, const std::string& file, const std::string& 
     seed.loc = SourceLoc{"--seed", 0, 0};
     tree.set("seed", seed, seed.loc);
   }
-  load_declared_libraries(tree, dir, registry);
+  load_declared_libraries(tree, dir, registry, options.allow_libraries);
   out.params = validate_section(tree, scene_schema(), registry, "");
   check_scene(out.params);
   out.tree = std::move(tree);

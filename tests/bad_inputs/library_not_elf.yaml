@@ -1,6 +1,7 @@
 # args: run {scene} --out {tmp}/out --quiet
 # exit: 3
 # expect: cannot load plugin library
+# setup: printf "not an ELF file" > {tmp}/libgibbsflock_text.so
 # absent: {tmp}/out/metrics.json
 name: mini
 seed: 1
@@ -14,7 +15,7 @@ obstacles:
         openings:
           - {tag: purple, y: -1.5, z: 1.2, width: 1.0, height: 1.0}
   - type: cylinders
-    library: {src}/tests/bad_inputs/README.md
+    library: {tmp}/libgibbsflock_text.so
     cylinders: [{center: [8, 1.2], radius: 0.15}]
 groups:
   - name: purple

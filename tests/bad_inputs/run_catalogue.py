@@ -32,11 +32,16 @@ def main():
         with tempfile.TemporaryDirectory() as tmp:
             subst = lambda s: s.format(scene=path, tmp=tmp, test_plugins=test_plugins, src=src)
             for cmd in header["setup"]:
-                subprocess.run(subst(cmd), shell=True, check=True)
+                # A setup command may only touch the case's own temporary folder.
+                cmd = subst(cmd)
+                for token in shlex.split(cmd):
+                    if token.startswith("/") and not token.startswith(tmp):
+                        raise SystemExit(f"{name}: setup command names a path outside the case folder: {token}")
+                subprocess.run(cmd, shell=True, check=True)
             # The case is run from a copy whose placeholders are filled in.
             resolved = os.path.join(tmp, name)
             with open(path) as f_in, open(resolved, "w") as f_out:
-                f_out.write(f_in.read().replace("{test_plugins}", test_plugins).replace("{src}", src))
+                f_out.write(f_in.read().replace("{test_plugins}", test_plugins).replace("{src}", src).replace("{tmp}", tmp))
             subst = lambda s: s.format(scene=resolved, tmp=tmp, test_plugins=test_plugins, src=src)
             args = [cli] + shlex.split(subst(header["args"][0]))
             p = subprocess.run(args, capture_output=True, text=True, timeout=120)

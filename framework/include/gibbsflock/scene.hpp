@@ -16,6 +16,7 @@ struct SceneOptions {
   std::string controller;               // --controller PRESET: replaces every group's controller
   std::vector<Override> overrides;      // --set, applied in order after presets
   std::optional<uint64_t> seed;         // --seed
+  bool allow_libraries = true;          // honour `library:` keys (off for untrusted input, e.g. fuzzing)
 };
 
 // The host's own declarations: top-level keys and group records.

@@ -1,0 +1,29 @@
+# Offline gain tuning: search spaces over declared plugin parameters, objectives
+# over the run metrics, NLopt and Ceres backends, and the `gibbsflock tune` command.
+find_package(NLopt 2.7 REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
+
+add_library(gibbsflock_tuning STATIC
+  src/space.cpp
+  src/objective.cpp
+  src/optimizer.cpp
+  src/nlopt_backend.cpp
+  src/ceres_backend.cpp
+  src/evaluator.cpp
+  src/tune.cpp
+  src/report.cpp
+)
+target_include_directories(gibbsflock_tuning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Ceres::ceres is the static libceres.a; that is fine here because it only ends up
+# in executables (gibbsflock, the tests), never in a shared library.
+target_link_libraries(gibbsflock_tuning PUBLIC gibbsflock PRIVATE NLopt::nlopt Ceres::ceres yaml-cpp
+  nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(gibbsflock_tuning PRIVATE
+  GIBBSFLOCK_TUNING_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  GIBBSFLOCK_TUNING_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gibbsflock/tuning")
+
+# The CLI's `tune` command and `compare --tuned` (the target is defined in framework/).
+target_link_libraries(gibbsflock_cli PRIVATE gibbsflock_tuning)
+
+install(DIRECTORY spaces objectives DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/tuning)
+install(PROGRAMS plot_convergence.py DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/tuning)
