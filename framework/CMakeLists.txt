@@ -13,6 +13,7 @@ add_library(gibbsflock SHARED
   src/recorder.cpp
   src/run.cpp
   src/batch.cpp
+  src/worker_pool.cpp
   src/geometry.cpp
   src/mean_field.cpp
 )
@@ -21,7 +22,7 @@ target_include_directories(gibbsflock PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gibbsflock PUBLIC Eigen3::Eigen fcl Threads::Threads
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(gibbsflock PRIVATE
   GIBBSFLOCK_BUILD_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
   GIBBSFLOCK_INSTALL_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_INSTALL_DIR}"

@@ -8,7 +8,7 @@ JOBS="${GIBBSFLOCK_JOBS:-2}"
 PACKAGES=(
   build-essential cmake pkg-config binutils
   libeigen3-dev libyaml-cpp-dev libfcl-dev libccd-dev liboctomap-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev valgrind
   libcli11-dev nlohmann-json3-dev
   libnlopt-dev libnlopt-cxx-dev libceres-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libode-dev
@@ -29,7 +29,13 @@ ensure_packages() {
   $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
+# configure once with the same options for demo and test (so the two never
+# flip each other's cache), then build the given targets (default: all).
 build_tree() {
-  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
-  cmake --build "$BUILD_DIR" -j"$JOBS"
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DGIBBSFLOCK_BUILD_TESTS=ON -DGIBBSFLOCK_BUILD_BENCH=ON >/dev/null
+  if [ $# -gt 0 ]; then
+    for t in "$@"; do cmake --build "$BUILD_DIR" -j"$JOBS" --target "$t"; done
+  else
+    cmake --build "$BUILD_DIR" -j"$JOBS"
+  fi
 }

@@ -37,3 +37,12 @@ add_test(NAME bad_input_catalogue
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/run_catalogue.py $<TARGET_FILE:gibbsflock_cli>
           ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs ${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins ${PROJECT_SOURCE_DIR})
 set_tests_properties(bad_input_catalogue PROPERTIES TIMEOUT 600)
+
+# The tuning library's tests (tests/tuning/test_*.cpp) link it.
+if(TARGET gibbsflock_tuning)
+  file(GLOB tuning_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tuning/test_*.cpp)
+  foreach(src ${tuning_test_sources})
+    get_filename_component(name ${src} NAME_WE)
+    target_link_libraries(${name} PRIVATE gibbsflock_tuning)
+  endforeach()
+endif()

@@ -25,7 +25,7 @@ void ConfigNode::set(const std::string& key, ConfigNode value, const SourceLoc& 
       key_locs[k] = key_loc;
       return;
     }
-  entries.emplace_back(key, std::move(value));
+  entries.push_back(ConfigEntry{key, std::move(value)});
   key_locs.push_back(key_loc);
 }
 void ConfigNode::erase(const std::string& key) {
@@ -75,7 +75,7 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const std::stri
         if (!kv.first.IsScalar()) throw ConfigError(kl, path, "a mapping key must be a plain name");
         const std::string key = kv.first.Scalar();
         if (out.get(key)) throw ConfigError(kl, path.empty() ? key : path + "." + key, "duplicate key '" + key + "'");
-        out.entries.emplace_back(key, convert(kv.second, file, path.empty() ? key : path + "." + key));
+        out.entries.push_back(ConfigEntry{key, convert(kv.second, file, path.empty() ? key : path + "." + key)});
         out.key_locs.push_back(kl);
       }
       break;

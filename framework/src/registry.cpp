@@ -38,7 +38,13 @@ std::vector<std::string> Registry::default_search_path(const std::vector<std::st
   }
   dirs.emplace_back(GIBBSFLOCK_BUILD_PLUGIN_DIR);
   dirs.emplace_back(GIBBSFLOCK_INSTALL_PLUGIN_DIR);
-  return dirs;
+  // The same folder twice would only be searched twice.
+  std::vector<std::string> unique;
+  for (const auto& d : dirs) {
+    const std::string norm = fs::path(d).lexically_normal().string();
+    if (std::find(unique.begin(), unique.end(), norm) == unique.end()) unique.push_back(norm);
+  }
+  return unique;
 }
 
 namespace {

@@ -1,5 +1,6 @@
 #include "gibbsflock/scene.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 #include <filesystem>
@@ -99,8 +100,8 @@ void substitute_presets(ConfigNode& root, const std::string& scene_dir, std::vec
       std::string msg = "unknown controller preset '" + name + "'";
       const std::string hint = nearest_name(name, known);
       if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
-      msg += " Known presets:";
-      for (const auto& k : known) msg += " " + k;
+      msg += ". Known presets: ";
+      for (size_t j = 0; j < known.size(); ++j) msg += (j ? ", " : "") + known[j];
       std::string gname = "?";
       if (const ConfigNode* n = g.get("name"); n && n->is_scalar()) gname = n->scalar;
       throw ConfigError(c->loc, "groups." + gname + ".controller", msg);
@@ -241,7 +242,12 @@ LoadedScene load_scene_text(const std::string& text, const std::string& origin, 
 
 std::string effective_config_yaml(const LoadedScene& scene) {
   std::string header = "# effective configuration of " + scene.file + " (every default written out)\n";
-  for (const auto& p : scene.presets_used) header += "# preset: " + p + "\n";
+  std::vector<std::string> seen;
+  for (const auto& p : scene.presets_used)
+    if (std::find(seen.begin(), seen.end(), p) == seen.end()) {
+      seen.push_back(p);
+      header += "# preset: " + p + "\n";
+    }
   return header + emit_params_yaml(scene.params);
 }
 

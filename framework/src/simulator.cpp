@@ -192,6 +192,7 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int t
   const int64_t total = static_cast<int64_t>(cells_[0]) * cells_[1] * cells_[2];
   if (total > 50'000'000) throw ConfigError(s.get_section("arena").loc, "arena", "arena too large for the neighbour grid");
   cell_start_.assign(static_cast<size_t>(total) + 1, 0);
+  if (threads_ > 1) pool_ = std::make_unique<WorkerPool>(threads_);
   cell_cursor_.assign(static_cast<size_t>(total), 0);
 }
 
@@ -201,6 +202,14 @@ Simulation::~Simulation() {
   groups_.clear();
   world_.reset();
   sources_.clear();
+}
+
+template <class F>
+void Simulation::parallel(int n, F& f) {
+  // Small flocks run on the caller: a dispatch costs more than their work.
+  if (pool_ && n >= kParallelMinRobots) pool_->for_each(n, f);
+  else
+    for (int i = 0; i < n; ++i) f(i);
 }
 
 int Simulation::cell_index(const Vec3& p) const {
@@ -297,11 +306,11 @@ void Simulation::perceive() {
       return a.p.z() < b.p.z();
     });
   };
-#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1)
-  for (int i = 0; i < n; ++i) {
+  auto perceive_and_sort = [&](int i) {
     perceive_one(i);
     canonical(i);
-  }
+  };
+  parallel(n, perceive_and_sort);
   for (int i = 0; i < n; ++i) {
     const size_t ui = static_cast<size_t>(i);
     agents_[ui].id = i;
@@ -315,8 +324,7 @@ void Simulation::control() {
   const int n = robot_count();
   const double t = time();
   const auto wall0 = std::chrono::steady_clock::now();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (threads_ > 1)
-  for (int i = 0; i < n; ++i) {
+  auto control_one = [&](int i) {
     const size_t ui = static_cast<size_t>(i);
     auto& clique = cliques_[ui];
     clique.clear();
@@ -341,7 +349,8 @@ void Simulation::control() {
       errors_[ui] = "threw an unknown exception";
     }
     compute_seconds_[ui] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
+  };
+  parallel(n, control_one);
   sum_control_wall_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   for (int i = 0; i < n; ++i) {
     const size_t ui = static_cast<size_t>(i);

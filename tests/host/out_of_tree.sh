@@ -6,7 +6,10 @@ set -euo pipefail
 SRC="$1"; BUILD="$2"
 WORK="$(mktemp -d)"; trap 'rm -rf "$WORK"' EXIT
 cmake --install "$BUILD" --prefix "$WORK/prefix" >/dev/null
-cmake -S "$SRC/examples/altitude_band" -B "$WORK/build" -DCMAKE_PREFIX_PATH="$WORK/prefix" >/dev/null
+# The plugin must be built like the host (same compiler: the fingerprint checks it).
+CXX_USED="$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")"
+cmake -S "$SRC/examples/altitude_band" -B "$WORK/build" -DCMAKE_PREFIX_PATH="$WORK/prefix" \
+  -DCMAKE_CXX_COMPILER="$CXX_USED" >/dev/null
 cmake --build "$WORK/build" -j2 >/dev/null
 test -f "$WORK/build/plugins/libgibbsflock_altitude_band.so"
 export GIBBSFLOCK_PLUGIN_PATH="$WORK/build/plugins"

@@ -9,11 +9,12 @@
 using namespace gibbsflock;
 
 namespace {
-long allocations_in_steps(const std::string& preset, int threads, int warm, int measured) {
+long allocations_in_steps(const std::string& preset, int threads, int warm, int measured,
+                          const std::string& scene = "doors") {
   SceneOptions o;
   o.controller = preset;
-  const LoadedScene s =
-      load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/doors.yaml", o, gibbsflock::testing::registry());
+  const LoadedScene s = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/" + scene + ".yaml", o,
+                                   gibbsflock::testing::registry());
   Simulation sim(s, gibbsflock::testing::registry(), threads);
   for (int k = 0; k < warm; ++k) sim.step();
   alloc_probe::Scope scope;
@@ -38,5 +39,6 @@ TEST(NoAllocation, WarmedUpStepsDoNotAllocate) {
 
 TEST(NoAllocation, WithThreads) {
   if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  EXPECT_EQ(allocations_in_steps("grf_heuristic", 2, 700, 100), 0);
+  // 16 robots: above the parallel threshold, so the worker pool dispatches every step.
+  EXPECT_EQ(allocations_in_steps("grf_heuristic_n8", 2, 700, 100, "doors_n8"), 0);
 }

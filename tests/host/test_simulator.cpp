@@ -131,7 +131,7 @@ TEST(Run, WritesResultFolderAndIsDeterministic) {
   opts.out_dir = b;
   run_scene(s, gibbsflock::testing::registry(), opts);
   opts.out_dir = c;
-  opts.threads = 2;
+  opts.threads = 2;  // doors has 8 robots, below the parallel threshold: see ThreadsDoNotChangeAByte
   run_scene(s, gibbsflock::testing::registry(), opts);
   for (const char* f : {"config.yaml", "trajectory.csv", "metrics.json", "scene.json", "reference_purple.csv",
                         "reference_orange.csv", "status.json"})
@@ -146,6 +146,40 @@ TEST(Run, WritesResultFolderAndIsDeterministic) {
   for (const char* key : {"\"r_dev\"", "\"u_avg\"", "\"u_avg_applied\"", "\"L_avg\"", "\"r_static_min\"",
                           "\"r_dynamic_min\"", "\"steady_nn_distance\"", "\"collisions\"", "\"t_cal_avg\"", "\"success\""})
     EXPECT_NE(m.find(key), std::string::npos) << key;
+}
+
+TEST(Run, ThreadsDoNotChangeAByte) {
+  // 16 robots (doors_n8), above the parallel threshold, so the worker pool runs.
+  SceneOptions o;
+  o.overrides = {parse_override("time.duration=8")};
+  const LoadedScene s = load_scene(kScenes + "/doors_n8.yaml", o, gibbsflock::testing::registry());
+  ASSERT_GE(16, Simulation::parallel_threshold());
+  std::string first;
+  for (int threads : {1, 2, 3}) {
+    RunOptions opts;
+    opts.out_dir = gibbsflock::testing::temp_dir("threads");
+    opts.threads = threads;
+    run_scene(s, gibbsflock::testing::registry(), opts);
+    const std::string t = read(opts.out_dir + "/trajectory.csv");
+    if (first.empty()) first = t;
+    EXPECT_EQ(t, first) << threads << " threads";
+  }
+}
+
+TEST(Run, EffectiveConfigReproducesTheRun) {
+  // config.yaml, run again, gives the same scene geometry and the same trajectory.
+  SceneOptions o;
+  o.overrides = {parse_override("time.duration=3")};
+  const LoadedScene s = load_scene(kScenes + "/doors.yaml", o, gibbsflock::testing::registry());
+  RunOptions a;
+  a.out_dir = gibbsflock::testing::temp_dir("cfg_a");
+  run_scene(s, gibbsflock::testing::registry(), a);
+  const LoadedScene again = load_scene(a.out_dir + "/config.yaml", {}, gibbsflock::testing::registry());
+  RunOptions b;
+  b.out_dir = gibbsflock::testing::temp_dir("cfg_b");
+  run_scene(again, gibbsflock::testing::registry(), b);
+  EXPECT_EQ(read(a.out_dir + "/scene.json"), read(b.out_dir + "/scene.json"));
+  EXPECT_EQ(read(a.out_dir + "/trajectory.csv"), read(b.out_dir + "/trajectory.csv"));
 }
 
 TEST(Run, RefusesExistingFolderWithoutForce) {

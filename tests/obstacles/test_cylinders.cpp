@@ -66,7 +66,7 @@ TEST(Cylinders, HeightDefaultsFollowTheArenaAndExplicitValuesWin) {
   EXPECT_EQ(cyl(s[1]).z_max(), 2.0);
   EXPECT_EQ(cyl(s[2]).z_min(), 0.5);
   EXPECT_EQ(cyl(s[2]).z_max(), 0.75);
-  EXPECT_EQ(cyl(s[3]).z_min(), 0.0);  // an explicit 0 is not "absent"
+  EXPECT_EQ(cyl(s[3]).z_min(), 0.5);  // below the floor: clipped to the arena
   EXPECT_EQ(cyl(s[3]).z_max(), 4.0);
   EXPECT_FALSE(cyl(s[1]).contains(Vec3(2, 2, 2.5)));
   EXPECT_TRUE(cyl(s[1]).contains(Vec3(2, 2, 1.5)));

@@ -13,13 +13,15 @@ namespace gibbsflock {
 
 class Registry;
 
+struct ConfigEntry;
+
 struct ConfigNode {
   enum class Kind { Null, Scalar, Sequence, Map };
   Kind kind = Kind::Null;
   std::string scalar;
   bool quoted = false;  // a quoted scalar is always a string
   std::vector<ConfigNode> items;                             // Sequence
-  std::vector<std::pair<std::string, ConfigNode>> entries;   // Map (document order)
+  std::vector<ConfigEntry> entries;                          // Map (document order)
   std::vector<SourceLoc> key_locs;                           // Map: where each key was written
   SourceLoc loc;
 
@@ -30,6 +32,12 @@ struct ConfigNode {
   ConfigNode* get(const std::string& key);
   void set(const std::string& key, ConfigNode value, const SourceLoc& key_loc);
   void erase(const std::string& key);
+};
+
+// One key of a mapping (a struct, not std::pair, so that the recursive type is legal).
+struct ConfigEntry {
+  std::string first;
+  ConfigNode second;
 };
 
 // Reads a YAML file; a syntax error becomes ConfigError with the file and line.

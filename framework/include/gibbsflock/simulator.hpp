@@ -13,6 +13,7 @@
 #include "gibbsflock/reference.hpp"
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/scene.hpp"
+#include "gibbsflock/worker_pool.hpp"
 
 namespace gibbsflock {
 
@@ -75,6 +76,8 @@ class Simulation {
   // Builds obstacles, the world, references and one controller per robot.
   Simulation(const LoadedScene& scene, const Registry& registry, int threads);
   ~Simulation();
+  // Robots below this count are computed on the calling thread whatever --threads says.
+  static int parallel_threshold() { return kParallelMinRobots; }
 
   // Computes every control from the current snapshot, then integrates all robots.
   void step();
@@ -118,6 +121,9 @@ class Simulation {
   void control();
   void integrate();
   void accumulate_metrics();
+  template <class F>
+  void parallel(int n, F& f);
+  static constexpr int kParallelMinRobots = 16;
 
   const Registry& registry_;
   std::string scene_name_;
@@ -126,6 +132,7 @@ class Simulation {
   int64_t step_ = 0;
   int64_t total_steps_ = 0;
   int threads_ = 1;
+  std::unique_ptr<WorkerPool> pool_;
   Limits limits_;
   Vec3 arena_min_, arena_max_;
   double centroid_tol_ = 0.3, robot_tol_ = 0.75, steady_tol_ = 0.02;

@@ -1,0 +1,41 @@
+// Repeatable cost of one robot's control step: run under
+//   valgrind --tool=callgrind --instr-atstart=no build/bin/callgrind_step PRESET [REPEATS]
+// Only the control steps are instrumented (the door scene is flown to t = 28 s
+// first, where the groups meet), so the instruction count divided by REPEATS
+// is the cost of one step; unlike wall time it is the same on a busy machine.
+#include <valgrind/callgrind.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "gibbsflock/registry.hpp"
+#include "gibbsflock/scene.hpp"
+#include "gibbsflock/simulator.hpp"
+
+using namespace gibbsflock;
+
+int main(int argc, char** argv) {
+  const std::string preset = argc > 1 ? argv[1] : "grf_heuristic";
+  const int repeats = argc > 2 ? std::atoi(argv[2]) : 100;
+  Registry reg;
+  reg.load_directories(Registry::default_search_path({}));
+  SceneOptions o;
+  o.controller = preset;
+  const LoadedScene s = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/doors.yaml", o, reg);
+  Simulation sim(s, reg, 1);
+  while (sim.time() < 28.0 - 1e-9) sim.step();
+  sim.sense();
+  int robot = 0;
+  for (int i = 0; i < sim.robot_count(); ++i)
+    if (sim.neighbours(i).size() > sim.neighbours(robot).size()) robot = i;
+  ControlReport rep;
+  double sink = 0;
+  CALLGRIND_START_INSTRUMENTATION;
+  for (int k = 0; k < repeats; ++k) sink += sim.compute_control(robot, rep).x();
+  CALLGRIND_STOP_INSTRUMENTATION;
+  std::printf("%s robot %d clique %zu candidates %lld iterations %lld energy_evaluations %lld (sink %g)\n",
+              preset.c_str(), robot, sim.neighbours(robot).size() + 1, static_cast<long long>(rep.candidates),
+              static_cast<long long>(rep.iterations), static_cast<long long>(rep.energy_evaluations), sink);
+  return 0;
+}

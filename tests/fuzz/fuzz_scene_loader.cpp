@@ -1,0 +1,43 @@
+// libFuzzer target: scene text -> a validated scene (and its simulation built)
+// or a clean ConfigError. Anything else (a crash, a sanitizer report, another
+// exception type) is a bug.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "gibbsflock/registry.hpp"
+#include "gibbsflock/scene.hpp"
+#include "gibbsflock/simulator.hpp"
+
+using namespace gibbsflock;
+
+namespace {
+Registry& registry() {
+  static Registry* r = [] {
+    auto* reg = new Registry();
+    reg->load_directories({GIBBSFLOCK_FUZZ_PLUGIN_DIR});
+    return reg;
+  }();
+  return *r;
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  SceneOptions o;
+  o.allow_libraries = false;  // fuzz input must not name code to load
+  try {
+    const LoadedScene s = load_scene_text(text, "fuzz.yaml", GIBBSFLOCK_FUZZ_SCENE_DIR, o, registry());
+    int64_t robots = 0;
+    for (const auto& g : s.params.get_records("groups")) robots += g.get_int("count");
+    const auto& t = s.params.get_section("time");
+    if (robots <= 64 && t.get_double("duration") / t.get_double("dt") < 1e6) {
+      Simulation sim(s, registry(), 1);  // builds obstacles, references, controllers; start checks
+      for (int k = 0; k < 3 && sim.step_index() < sim.total_steps(); ++k) sim.step();
+    }
+  } catch (const ConfigError&) {
+  } catch (const RunError&) {
+  } catch (const PluginLoadError&) {
+  }
+  return 0;
+}
