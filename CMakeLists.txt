@@ -47,6 +47,7 @@ include(cmake/GibbsflockPlugin.cmake)
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
+add_subdirectory(tuning)
 add_subdirectory(planners)
 
 # What a run needs: the command line and every plugin (scripts/demo builds this).

@@ -19,16 +19,18 @@
 //  * Post-processing: each leg is simplified, the whole path is smoothed with
 //    OMPL's B-spline and checked again; when that check fails, the unsmoothed
 //    (checked) path is kept.
-//  * Determinism: each leg's planning is driven by an iteration budget, not by
-//    the clock, and every OMPL random generator it uses is created right after
-//    ompl::RNG::setSeed(seed derived from the scene seed, the group and the
-//    leg). In OMPL 1.5.2 a later setSeed still reseeds the generator that
-//    seeds every new ompl::RNG (it only logs an error, which is swallowed
-//    here), so each leg is reproducible even after other OMPL use in the
-//    process. All OMPL use is serialised by one process-wide mutex (batch runs
-//    build scenes from several threads). `time_limit` is a wall-clock cap:
-//    a leg that reaches it before its iteration budget still gives a valid
-//    path, but one that depends on the machine's speed (a warning says so).
+//  * Determinism: each leg's planning stops at an iteration budget (once a
+//    path exists), not on the clock, and every OMPL random generator it uses
+//    is created right after ompl::RNG::setSeed(seed derived from the scene
+//    seed, the group and the leg). In OMPL 1.5.2 a later setSeed still
+//    reseeds the generator that seeds every new ompl::RNG (it only logs an
+//    error, which is swallowed here), so each leg is reproducible even after
+//    other OMPL use in the process. All OMPL use is serialised by one
+//    process-wide mutex (batch runs build scenes from several threads).
+//    PRM* runs in a single-threaded variant (OMPL's PRM::solve polls from a
+//    second thread). `time_limit` caps the planning thread's CPU time: a leg
+//    that reaches it before its iteration budget still gives a valid path,
+//    but one that depends on the machine's speed (a warning says so).
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
@@ -57,6 +59,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <ctime>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -82,12 +85,13 @@ constexpr double kMinStep = 5e-4;     // [m] shortest step of the motion check (
                                       // (kMinStep/2)^2 / (2 clearance) < 1e-6 m between two steps)
 constexpr double kAutoMargin = 0.1;   // [m] automatic clearance = robot.radius + this margin
 constexpr double kGoalThreshold = 1e-9;  // [m] a leg ends exactly at its end point
+constexpr double kWallFactor = 10.0;     // wall-clock cap of a leg, in multiples of its CPU-time budget
 
 // Iteration budget per leg when `iterations` is 0: well inside a 1 s budget on the doors scene.
 int64_t default_iterations(const std::string& planner) {
   if (planner == "BITstar") return 4000;
   if (planner == "PRMstar") return 600;
-  return 1500;  // RRTstar, InformedRRTstar
+  return 1000;  // RRTstar, InformedRRTstar
 }
 
 std::string fmt_point(const Vec3& p) {
@@ -100,6 +104,14 @@ std::string fmt_seconds(double s) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f", s);
   return buf;
+}
+
+// CPU time of the calling thread: the planning runs in one thread, so its time
+// limit does not shrink when other processes or batch workers load the machine.
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 std::string opening_name(const Opening& o) { return "opening '" + o.tag + "' at " + fmt_point(o.center); }
@@ -389,21 +401,21 @@ class OmplReference final : public Reference {
     const double inf = std::numeric_limits<double>::infinity();
     return {
         ParamSpec::positive("speed", 0.25, "m/s", "constant speed along the planned path (at most robot.v_max)"),
-        ParamSpec::string("via", "",
-                          "tags of the openings to pass, separated by commas or spaces (every opening with one of "
-                          "these tags); empty: plan start -> goal directly"),
+        ParamSpec::string_list("via", {},
+                               "tags of the openings to pass, e.g. [purple] (every opening with one of these tags); "
+                               "empty: plan start -> goal directly"),
         ParamSpec::choice("order", "along", {"along", "listed"},
                           "along: openings in the order they lie along start -> goal; listed: in the order of the "
                           "tags in `via`"),
         ParamSpec::choice("planner", "RRTstar", {"RRTstar", "InformedRRTstar", "BITstar", "PRMstar"},
                           "OMPL planner of each free-space leg (objective: path length)"),
         ParamSpec::positive("time_limit", 1.0, "s",
-                            "wall-clock cap on the group's planning, shared by its legs (a leg that reaches it "
+                            "cap on the group's planning in CPU seconds, shared by its legs (a leg that reaches it "
                             "gives a path that depends on the machine's speed)")
             .not_tunable(),
         ParamSpec::integer("iterations", 0, 0, 100000000,
                            "deterministic budget per leg: RRT*/InformedRRT* samples, BIT* iterations, PRM* roadmap "
-                           "states (0: 1500, 1500, 4000, 600); planning goes on until a path exists")
+                           "states (0: 1000, 1000, 4000, 600); past it, planning goes on until a path exists or time_limit")
             .not_tunable(),
         ParamSpec::real("clearance", 0.0, "m", 0.0, inf,
                         "least distance from the path to every static obstacle, at least robot.radius (0: "
@@ -417,7 +429,6 @@ class OmplReference final : public Reference {
   }
 
   void configure(const Params& p, const BuildContext& ctx) override {
-    const auto t0 = Clock::now();
     const SceneInfo& scene = ctx.scene();
     speed_ = p.get_double("speed");
     if (speed_ > scene.limits.v_max)
@@ -516,7 +527,8 @@ class OmplReference final : public Reference {
     std::vector<Vec3> path;
     {
       OmplSession session;
-      const auto planning_start = Clock::now();
+      const auto t0 = Clock::now();  // after the lock: waiting for another group's planning is not counted
+      const double cpu_start = thread_cpu_seconds();
       int remaining = 0;
       for (const Leg& l : legs) remaining += (l.b - l.a).norm() > 0.0;
       for (size_t k = 0; k < legs.size(); ++k) {
@@ -526,13 +538,13 @@ class OmplReference final : public Reference {
         info.to = l.to;
         std::vector<Vec3> pts{l.a};
         if ((l.b - l.a).norm() > 0.0) {
-          const double used = std::chrono::duration<double>(Clock::now() - planning_start).count();
+          const double used = thread_cpu_seconds() - cpu_start;
           const double budget = std::max(0.0, time_limit - used) / std::max(1, remaining--);
           info.seed = leg_seed(scene.seed, scene.group, static_cast<int>(k));
           pts = plan_leg(p, free, scene, l.a, l.b, budget, p.get_bool("simplify"), info, session.log());
           if (info.hit_time_limit)
             std::cerr << "warning: ompl reference of group '" << scene.group << "': planning " << l.from << " -> "
-                      << l.to << " reached its share of time_limit (" << fmt_seconds(budget) << " s) after "
+                      << l.to << " reached its share of time_limit (" << fmt_seconds(budget) << " s of CPU time) after "
                       << info.iterations << " of " << iterations_
                       << " iterations; the path depends on this machine's speed (raise time_limit or lower "
                          "iterations for a reproducible plan)\n";
@@ -550,7 +562,7 @@ class OmplReference final : public Reference {
         p.fail("via", "internal error: the concatenated path is not collision-free" + why);
       smoothed_ = false;
       if (p.get_bool("smooth") && path.size() >= 3) {
-        std::vector<Vec3> smooth = smooth_path(free, scene, path);
+        std::vector<Vec3> smooth = smooth_path(free, scene, path, std::min(0.25, 0.25 * approach));
         if (free.path_free(smooth) && (smooth.front() - path.front()).norm() == 0.0 &&
             (smooth.back() - path.back()).norm() == 0.0) {
           path = std::move(smooth);
@@ -558,6 +570,7 @@ class OmplReference final : public Reference {
         }
       }
       planning_seconds_ = std::chrono::duration<double>(Clock::now() - t0).count();
+      planning_cpu_seconds_ = thread_cpu_seconds() - cpu_start;
     }
     openings_ = openings;
     path_ = Polyline(path, false);
@@ -583,8 +596,10 @@ class OmplReference final : public Reference {
 
   double end_time() const override { return end_time_; }
 
-  // Not part of the Reference interface (yet): wall time of configure(), i.e. the planning.
+  // Not part of the Reference interface (yet): wall and CPU time of the planning
+  // (legs, post-processing and checks; not the wait for another group's planning).
   double planning_seconds() const { return planning_seconds_; }
+  double planning_cpu_seconds() const { return planning_cpu_seconds_; }
   const std::vector<Vec3>& path_points() const { return points_; }
 
   // A JSON object describing the plan (for a host that asks; same signature a
@@ -593,6 +608,7 @@ class OmplReference final : public Reference {
     std::string j = "{\"type\":\"ompl\",\"planner\":\"" + planner_name_ + "\",\"clearance\":" +
                     json_number(clearance_) + ",\"iterations_per_leg\":" + std::to_string(iterations_) +
                     ",\"planning_seconds\":" + json_number(planning_seconds_) +
+                    ",\"planning_cpu_seconds\":" + json_number(planning_cpu_seconds_) +
                     ",\"length\":" + json_number(path_.length()) + ",\"end_time\":" + json_number(end_time_) +
                     ",\"smoothed\":" + (smoothed_ ? "true" : "false") + ",\"openings\":[";
     for (size_t k = 0; k < openings_.size(); ++k)
@@ -615,20 +631,10 @@ class OmplReference final : public Reference {
   static std::vector<Opening> select_openings(const Params& p, const World& world, const Vec3& start,
                                               const Vec3& goal) {
     std::vector<std::string> tags;
-    {
-      std::string cur;
-      for (char c : p.get_string("via") + " ") {
-        if (c == ',' || std::isspace(static_cast<unsigned char>(c))) {
-          if (!cur.empty()) {
-            if (std::find(tags.begin(), tags.end(), cur) != tags.end())
-              p.fail("via", "the tag '" + cur + "' is listed twice");
-            tags.push_back(cur);
-          }
-          cur.clear();
-        } else {
-          cur += c;
-        }
-      }
+    for (const std::string& tag : p.get_strings("via")) {
+      if (tag.empty()) p.fail("via", "an empty tag");
+      if (std::find(tags.begin(), tags.end(), tag) != tags.end()) p.fail("via", "the tag '" + tag + "' is listed twice");
+      tags.push_back(tag);
     }
     const Vec3 dir = (goal - start).norm() > 0.0 ? Vec3((goal - start).normalized()) : Vec3::UnitX();
     struct Item {
@@ -701,12 +707,16 @@ class OmplReference final : public Reference {
     lp.planner->setProblemDefinition(pdef);
     lp.planner->setup();
 
-    const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget));
+    // Stop at the iteration budget once a path exists; else at the CPU-time budget
+    // (or, on a machine so loaded that the thread hardly runs, at kWallFactor times it).
+    const double cpu_deadline = thread_cpu_seconds() + budget;
+    const auto wall_deadline =
+        t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kWallFactor * budget));
     const int64_t target = iterations_;
     bool hit = false;
     ob::PlannerTerminationCondition ptc([&] {
       if (lp.iterations() >= target && lp.solved()) return true;
-      if (Clock::now() >= deadline) return hit = true;
+      if (thread_cpu_seconds() >= cpu_deadline || Clock::now() >= wall_deadline) return hit = true;
       return false;
     });
     lp.planner->solve(ptc);
@@ -720,8 +730,8 @@ class OmplReference final : public Reference {
       p.fail("via", "no collision-free path from " + info.from + " to " + info.to + " with clearance " +
                         json_number(clearance_) + " m (" + planner_name_ + ", " + std::to_string(info.iterations) +
                         " iterations in " + fmt_seconds(info.seconds) +
-                        " s); is an opening narrower than twice the clearance, or blocked? (raise time_limit if "
-                        "the way is long)" +
+                        " s): every way between them is closed at this clearance (an opening narrower than twice "
+                        "the clearance, or blocked), or time_limit is too short to find it" +
                         (ompl_said.empty() ? std::string() : " [OMPL: " + ompl_said + "]"));
     }
     og::PathGeometric raw(*pdef->getSolutionPath()->as<og::PathGeometric>());
@@ -748,15 +758,22 @@ class OmplReference final : public Reference {
     return pts;
   }
 
-  // OMPL's B-spline smoothing of the whole path (not checked here).
-  static std::vector<Vec3> smooth_path(const FreeSpace& free, const SceneInfo& scene, const std::vector<Vec3>& pts) {
+  // OMPL's B-spline smoothing of the whole path (not checked here). The path is
+  // first cut into pieces of at most `piece` m: the B-spline rounds a corner over
+  // about one piece on each side, so the passages through the openings (straight
+  // for `approach` m on both sides of the centre) stay straight near the walls.
+  static std::vector<Vec3> smooth_path(const FreeSpace& free, const SceneInfo& scene, const std::vector<Vec3>& pts,
+                                       double piece) {
     ompl::RNG::setSeed(leg_seed(scene.seed, scene.group, 1000));
     ob::SpaceInformationPtr si = make_space(free, scene);
     og::PathGeometric path(si);
     ob::ScopedState<> st(si->getStateSpace());
-    for (const Vec3& q : pts) {
-      set_state(st.get(), q);
-      path.append(st.get());
+    for (size_t k = 0; k < pts.size(); ++k) {
+      const int n = k == 0 ? 1 : std::max(1, static_cast<int>(std::ceil((pts[k] - pts[k - 1]).norm() / piece)));
+      for (int j = 1; j <= n; ++j) {
+        set_state(st.get(), k == 0 ? pts[0] : (j == n ? pts[k] : pts[k - 1] + (pts[k] - pts[k - 1]) * (double(j) / n)));
+        path.append(st.get());
+      }
     }
     og::PathSimplifier ps(si);
     ps.smoothBSpline(path, 5);
@@ -767,6 +784,7 @@ class OmplReference final : public Reference {
   double end_time_ = 0.0;
   double clearance_ = 0.0;
   double planning_seconds_ = 0.0;
+  double planning_cpu_seconds_ = 0.0;
   int64_t iterations_ = 0;
   bool smoothed_ = false;
   std::string planner_name_;

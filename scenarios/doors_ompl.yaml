@@ -32,7 +32,7 @@ groups:
     spacing: 0.421
     jitter: 0.05
     goal: [15, 1.5, 1.2]
-    reference: {type: ompl, via: purple, speed: 0.25, planner: RRTstar, time_limit: 1.0, clearance: 0.3}
+    reference: {type: ompl, via: [purple], speed: 0.25, planner: RRTstar, time_limit: 1.0, clearance: 0.3}
     controller: grf_heuristic
   - name: orange
     count: 4
@@ -40,5 +40,5 @@ groups:
     spacing: 0.421
     jitter: 0.05
     goal: [1, 1.5, 1.2]
-    reference: {type: ompl, via: orange, speed: 0.25, planner: RRTstar, time_limit: 1.0, clearance: 0.3}
+    reference: {type: ompl, via: [orange], speed: 0.25, planner: RRTstar, time_limit: 1.0, clearance: 0.3}
     controller: grf_heuristic

@@ -20,6 +20,7 @@
 #include "gibbsflock/run.hpp"
 #include "gibbsflock/scene.hpp"
 #include "gibbsflock/simulator.hpp"
+#include "gibbsflock/tuning/tune.hpp"
 
 namespace fs = std::filesystem;
 using namespace gibbsflock;
@@ -57,6 +58,8 @@ SceneOptions scene_options(const SceneArgs& a) {
 }
 
 Registry make_registry(const Common& c) {
+  for (const auto& d : c.plugin_paths)
+    if (!fs::is_directory(d)) throw ConfigError(SourceLoc{"--plugin-path " + d, 0, 0}, "", "no such folder");
   Registry r;
   r.load_directories(Registry::default_search_path(c.plugin_paths));
   return r;
@@ -219,7 +222,10 @@ int main(int argc, char** argv) {
   int cmp_parallel = default_threads();
   CLI::App* compare = app.add_subcommand("compare", "run several controllers on the same scene and seeds, side by side");
   add_scene_args(compare, cmp_args);
-  compare->add_option("--controllers", cmp_controllers, "comma-separated presets, e.g. grf_heuristic,olfati_saber")->required();
+  std::string cmp_tuned;
+  compare->add_option("--controllers", cmp_controllers, "comma-separated presets, e.g. grf_heuristic,olfati_saber");
+  compare->add_option("--tuned", cmp_tuned, "comma-separated `gibbsflock tune` folders: adds each tuned preset "
+                                            "(e.g. grf_heuristic_tuned) beside its default");
   compare->add_option("--seeds", cmp_seeds, "seeds, e.g. 1-10 or 1,3,5 (default 1)");
   compare->add_option("--out", cmp_out, "comparison folder (default results/compare-<scene>)");
   compare->add_option("--threads", cmp_parallel, "runs in parallel (each run single-threaded)")->check(CLI::PositiveNumber);
@@ -236,6 +242,32 @@ int main(int argc, char** argv) {
   plan->add_option("--out", plan_out, "folder (default results/plan-<scene>)");
   plan->add_flag("--force", plan_force, "replace an existing folder");
   plan->add_flag("!--no-figures", plan_figures, "skip the figure");
+
+  tuning::TuneOptions tune_opts;
+  tune_opts.threads = default_threads();
+  CLI::App* tune = app.add_subcommand("tune", "tune a controller's gains on a scene (NLopt or Ceres); docs/tuning.md");
+  tune->add_option("scene", tune_opts.scene, "scene YAML file")->required();
+  tune->add_option("--controller", tune_opts.controller, "controller preset (default: the space's `preset:`)");
+  tune->add_option("--set", tune_opts.sets, "override PATH=VALUE before tuning; repeatable")->take_all();
+  tune->add_option("--space", tune_opts.space, "search space YAML (or a shipped one: grf_heuristic, olfati_saber, vasarhelyi)")
+      ->required();
+  tune->add_option("--objective", tune_opts.objective, "objective YAML (default: tuning/objectives/default.yaml)");
+  tune->add_option("--backend", tune_opts.backend, "nlopt (GN_CRS2_LM then LN_SBPLX), nlopt:ALGO, nlopt:ALGO+LOCAL or ceres");
+  tune->add_option("--budget", tune_opts.budget, "evaluations (each = one run per training seed), default 200")
+      ->check(CLI::PositiveNumber);
+  tune->add_option("--seeds", tune_opts.seeds, "training seeds, the same for every evaluation (default 1-4)");
+  tune->add_option("--holdout", tune_opts.holdout, "held-out seeds for the final report (default 11-20; none to skip)");
+  tune->add_option("--threads", tune_opts.threads, "runs in parallel (default: all cores)")->check(CLI::PositiveNumber);
+  tune->add_option("--out", tune_opts.out, "tuning folder: tuning.json, report.md, controllers/, fig_convergence.png")->required();
+  tune->add_flag("--force", tune_opts.force, "start over in an existing tuning folder");
+  tune->add_flag("--resume", tune_opts.resume, "continue from DIR/tuning.json (recorded evaluations are re-used)");
+  tune->add_option("--tuner-seed", tune_opts.tuner_seed, "seed of the optimiser's random numbers (nlopt_srand), default 1");
+  tune->add_option("--polish-fraction", tune_opts.polish_fraction, "two-stage NLopt: budget share of the local stage (0.25)");
+  tune->add_option("--initial-step", tune_opts.initial_step, "local NLopt: initial step in the unit cube (0.1)");
+  tune->add_option("--ceres-step", tune_opts.ceres_step, "Ceres central differences: step as a fraction of each range (1e-2)");
+  tune->add_option("--population", tune_opts.population, "NLopt population (0: the algorithm's default)");
+  tune->add_flag("--quiet", tune_opts.quiet, "no progress line");
+  tune->add_flag("!--no-figures", tune_opts.figures, "skip fig_convergence.png");
 
   std::string describe;
   CLI::App* plugins = app.add_subcommand("plugins", "list the plugins found, with their parameters");
@@ -257,6 +289,8 @@ int main(int argc, char** argv) {
     registry = make_registry(common);
   } catch (const PluginLoadError& e) {
     return report(e, kPluginLoad);
+  } catch (const ConfigError& e) {
+    return report(e, kBadInput);
   }
 
   try {
@@ -266,6 +300,8 @@ int main(int argc, char** argv) {
     if (*validate) {
       const ConfigNode top = load_yaml_file(val_args.file);
       if (top.is_map() && top.get("type") && !top.get("groups")) {
+        if (!val_args.controller.empty() || !val_args.sets.empty() || val_args.seed >= 0)
+          throw ConfigError(SourceLoc{val_args.file, 0, 0}, "", "--controller, --set and --seed apply to scenes, not to a preset");
         validate_plugin(top, "controller", registry, "");
         std::cout << "OK " << val_args.file << " (controller preset)\n";
         return kOk;
@@ -275,6 +311,11 @@ int main(int argc, char** argv) {
       std::cout << "OK " << val_args.file << " (" << sim.robot_count() << " robots, " << sim.groups().size()
                 << " groups, " << sim.world().shapes().size() << " static shapes, " << sim.total_steps() << " steps)\n";
       return kOk;
+    }
+
+    if (*tune) {
+      for (int a = 0; a < argc; ++a) tune_opts.command_line += (a ? " " : "") + std::string(a ? argv[a] : "gibbsflock");
+      return tuning::run_tune(tune_opts, registry);
     }
 
     if (*plan) {
@@ -314,7 +355,8 @@ int main(int argc, char** argv) {
     }
 
     if (*compare) {
-      const auto controllers = split_list(cmp_controllers);
+      auto controllers = split_list(cmp_controllers);
+      if (!cmp_tuned.empty()) tuning::add_tuned_controllers(split_list(cmp_tuned), controllers);
       if (controllers.empty()) throw ConfigError(SourceLoc{"--controllers", 0, 0}, "", "no controller given");
       for (size_t a = 0; a < controllers.size(); ++a)
         for (size_t b = a + 1; b < controllers.size(); ++b)
@@ -359,6 +401,10 @@ int main(int argc, char** argv) {
       return cmp_no_figures ? kOk : make_figures(cmp_out);
     }
 
+    if (*run && sweep.empty() && (!run_seeds.empty() || !sweep_labels.empty() || !sweep_label_name.empty()))
+      throw ConfigError(SourceLoc{"run", 0, 0}, "", "--seeds, --sweep-labels and --sweep-name go with --sweep");
+    if (*run && !sweep.empty() && run_args.seed >= 0)
+      throw ConfigError(SourceLoc{"--seed", 0, 0}, "", "with --sweep use --seeds");
     if (*run && run_args.file.empty() && (sweep.rfind("scene=", 0) != 0))
       throw ConfigError(SourceLoc{"run", 0, 0}, "", "a scene file is required (or --sweep scene=A.yaml,B.yaml)");
     if (*run && !sweep.empty()) {

@@ -32,6 +32,7 @@ const char* to_string(ParamType t) {
     case ParamType::String: return "string";
     case ParamType::Choice: return "choice";
     case ParamType::Vector: return "list of numbers";
+    case ParamType::Strings: return "list of strings";
     case ParamType::Points: return "list of points";
     case ParamType::Section: return "mapping";
     case ParamType::Records: return "list of mappings";
@@ -106,6 +107,12 @@ ParamSpec ParamSpec::vector(std::string name, std::vector<double> def, int size,
   s.tunable = false;
   return s;
 }
+ParamSpec ParamSpec::string_list(std::string name, std::vector<std::string> def, std::string doc) {
+  ParamSpec s = base(std::move(name), ParamType::Strings, "", std::move(doc));
+  s.default_value.strings = std::move(def);
+  s.tunable = false;
+  return s;
+}
 ParamSpec ParamSpec::point_list(std::string name, int size, std::string unit, std::string doc) {
   ParamSpec s = base(std::move(name), ParamType::Points, std::move(unit), std::move(doc));
   s.size = size;
@@ -164,6 +171,11 @@ std::string ParamSpec::default_str() const {
       for (size_t k = 0; k < v.vec.size(); ++k) s += (k ? ", " : "") + num(v.vec[k]);
       return s + "]";
     }
+    case ParamType::Strings: {
+      std::string s = "[";
+      for (size_t k = 0; k < v.strings.size(); ++k) s += (k ? ", " : "") + v.strings[k];
+      return s + "]";
+    }
     case ParamType::Points:
     case ParamType::Records:
     case ParamType::PluginList: return "[]";
@@ -218,6 +230,11 @@ Vec3 Params::get_vec3(const std::string& name) const {
   const auto& x = get_vector(name);
   if (x.size() != 3) throw std::logic_error("parameter '" + name + "' at " + path + " is not a 3-vector");
   return Vec3(x[0], x[1], x[2]);
+}
+const std::vector<std::string>& Params::get_strings(const std::string& name) const {
+  const Value& v = at(name);
+  expect(v, {ParamType::Strings}, name, path);
+  return v.strings;
 }
 const std::vector<std::vector<double>>& Params::get_points(const std::string& name) const {
   const Value& v = at(name);

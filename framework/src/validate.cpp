@@ -114,6 +114,13 @@ Value validate_value(const ConfigNode& n, const ParamSpec& spec, const Registry&
       }
       break;
     }
+    case ParamType::Strings:
+      if (!n.is_seq()) type_error(n, path, "a list of strings, e.g. [a, b]");
+      for (size_t k = 0; k < n.items.size(); ++k) {
+        if (!n.items[k].is_scalar()) type_error(n.items[k], path + "[" + std::to_string(k) + "]", "a string");
+        v.strings.push_back(n.items[k].scalar);
+      }
+      break;
     case ParamType::Points: {
       if (!n.is_seq()) type_error(n, path, "a list of points");
       for (size_t k = 0; k < n.items.size(); ++k) {
@@ -277,6 +284,11 @@ void emit_value(YAML::Emitter& em, const Value& v) {
     case ParamType::Vector:
       em << YAML::Flow << YAML::BeginSeq;
       for (double x : v.vec) em << format_double(x);
+      em << YAML::EndSeq;
+      break;
+    case ParamType::Strings:
+      em << YAML::Flow << YAML::BeginSeq;
+      for (const auto& x : v.strings) em << YAML::DoubleQuoted << x;
       em << YAML::EndSeq;
       break;
     case ParamType::Points:

@@ -16,7 +16,7 @@
 //  3. mean-field coordinate ascent (gibbsflock/mean_field.hpp);
 //  4. u* = U_i[argmax q_i], lowest index on ties.
 // Optional hard safety filter on robot i's candidates (algorithm.md, "Known
-// weakness"). Every buffer lives in the controller's workspace, grown only when
+// weakness"; docs/deviations.md, "Safety in crowded crossings"). Every buffer lives in the controller's workspace, grown only when
 // a step needs more than any step before.
 #include <algorithm>
 #include <cmath>
@@ -70,6 +70,11 @@ class GrfPredictive final : public Controller {
                 ParamSpec::boolean("enabled", false, "drop own candidates whose held-input path comes too close"),
                 ParamSpec::positive("horizon", 0.5, "s", "how long the candidate is held for the check"),
                 ParamSpec::real("margin", 0.03, "m", 0.0, inf, "extra distance beyond the safety distance"),
+                ParamSpec::choice("fallback", "best_sampled", {"best_sampled", "braking", "uniform"},
+                                  "when no sampled candidate passes: best_sampled keeps the sampled candidate of "
+                                  "largest clearance (algorithm.md); braking also tries full braking -u_max v/|v|; "
+                                  "uniform filters the sampler's set for u_g = 0 instead (heuristic_cone, uniform: "
+                                  "the full grid). If still none passes, the one of largest clearance is kept"),
             },
             "hard safety filter (algorithm.md, Known weakness); off in the paper"),
     };
@@ -92,7 +97,12 @@ class GrfPredictive final : public Controller {
     filter_enabled_ = sf.get_bool("enabled");
     filter_horizon_ = sf.get_double("horizon");
     filter_margin_ = sf.get_double("margin");
-    capacity_ = std::max(1, sampler_->capacity());
+    const std::string fallback = sf.get_string("fallback");
+    fallback_ = fallback == "uniform"   ? Fallback::kUniform
+                : fallback == "braking" ? Fallback::kBraking
+                                        : Fallback::kBestSampled;
+    // One spare column per member block for the braking candidate.
+    capacity_ = std::max(1, sampler_->capacity()) + (filter_enabled_ ? 1 : 0);
   }
 
   Vec3 compute(const Observation& obs, ControlReport& report) override {
@@ -238,46 +248,76 @@ class GrfPredictive final : public Controller {
   // the observation's dt, comes within the safety distance + margin of a
   // constant-velocity prediction of a clique neighbour (2 r_c), a static
   // beta-point (r_c) or a dynamic obstacle (r_c + r_beta). Survivors keep
-  // their order; if none survives, the one of largest clearance (lowest index
-  // on ties) is kept alone. Returns the new count.
+  // their order. If none survives: fallback uniform replaces the set by the
+  // sampler's set for u_g = 0 (the full grid) and filters that; braking adds
+  // -u_max v/|v| (when |v| > 0) and filters it; best_sampled does neither.
+  // If still none survives, the one of largest clearance (lowest index on
+  // ties) among the last set examined is kept alone. Returns the new count.
   int safety_filter(const Observation& obs, int off, int n) {
     Workspace& w = ws_;
-    const Agent& self = obs.clique[0];
-    const Limits& lim = obs.limits;
-    const double dt = obs.dt > 0.0 ? obs.dt : 0.05;
-    const int steps = std::max(1, static_cast<int>(std::ceil(filter_horizon_ / dt - 1e-9)));
-    for (int m = 0; m < n; ++m) {
-      const Vec3 u = w.u.col(off + m);
-      Vec3 p = self.state.p, v = self.state.v;
-      double clearance = std::numeric_limits<double>::infinity();
-      for (int k = 1; k <= steps; ++k) {
-        Vec3 vn = v + dt * u;
-        const double s = vn.norm();
-        if (s > lim.v_max) vn *= lim.v_max / s;
-        p += 0.5 * dt * (v + vn);
-        v = vn;
-        const double tau = k * dt;
-        for (size_t j = 1; j < obs.clique.size(); ++j) {
-          const RobotState& o = obs.clique[j].state;
-          clearance = std::min(clearance, (p - (o.p + tau * o.v)).norm() - 2.0 * lim.radius);
-        }
-        for (const BetaPoint& b : self.obstacles) {
-          const Vec3 q = b.dynamic ? Vec3(b.p + tau * b.v) : b.p;
-          const double safe = b.dynamic ? lim.radius + b.radius : lim.radius;
-          clearance = std::min(clearance, (p - q).norm() - safe);
-        }
+    for (int m = 0; m < n; ++m) w.clearance[static_cast<size_t>(m)] = clearance(obs, w.u.col(off + m));
+    int kept = keep_passing(off, n);
+    if (kept == 0 && fallback_ == Fallback::kUniform) {
+      n = sampler_->sample(Vec3::Zero(), obs.limits.u_max, w.u.middleCols(off, capacity_ - 1));
+      for (int m = 0; m < n; ++m) w.clearance[static_cast<size_t>(m)] = clearance(obs, w.u.col(off + m));
+      kept = keep_passing(off, n);
+    } else if (kept == 0 && fallback_ == Fallback::kBraking) {
+      const Vec3& v = obs.clique[0].state.v;
+      const double s = v.norm();
+      if (s > 1e-9) {
+        w.u.col(off + n) = (-obs.limits.u_max / s) * v;
+        w.clearance[static_cast<size_t>(n)] = clearance(obs, w.u.col(off + n));
+        kept = keep_passing(off, ++n);
       }
-      w.clearance[static_cast<size_t>(m)] = clearance;
     }
-    int kept = 0;
-    for (int m = 0; m < n; ++m)
-      if (w.clearance[static_cast<size_t>(m)] >= filter_margin_) w.u.col(off + kept++) = w.u.col(off + m);
     if (kept > 0) return kept;
     int best = 0;
     for (int m = 1; m < n; ++m)
       if (w.clearance[static_cast<size_t>(m)] > w.clearance[static_cast<size_t>(best)]) best = m;
     w.u.col(off) = w.u.col(off + best);
     return 1;
+  }
+
+  // Moves the candidates [off, off + n) whose clearance passes the margin to
+  // the front, in order, and returns how many; none passing leaves all as is.
+  int keep_passing(int off, int n) {
+    Workspace& w = ws_;
+    int kept = 0;
+    for (int m = 0; m < n; ++m)
+      if (w.clearance[static_cast<size_t>(m)] >= filter_margin_) w.u.col(off + kept++) = w.u.col(off + m);
+    return kept;
+  }
+
+  // The least distance beyond the safety distance along robot i's path with u
+  // held for the filter horizon (integrated like the plant with the
+  // observation's dt), against constant-velocity predictions of the clique
+  // neighbours (2 r_c) and dynamic obstacles (r_c + r_beta) and the static
+  // beta-points (r_c).
+  double clearance(const Observation& obs, const Vec3& u) const {
+    const Agent& self = obs.clique[0];
+    const Limits& lim = obs.limits;
+    const double dt = obs.dt > 0.0 ? obs.dt : 0.05;
+    const int steps = std::max(1, static_cast<int>(std::ceil(filter_horizon_ / dt - 1e-9)));
+    Vec3 p = self.state.p, v = self.state.v;
+    double c = std::numeric_limits<double>::infinity();
+    for (int k = 1; k <= steps; ++k) {
+      Vec3 vn = v + dt * u;
+      const double s = vn.norm();
+      if (s > lim.v_max) vn *= lim.v_max / s;
+      p += 0.5 * dt * (v + vn);
+      v = vn;
+      const double tau = k * dt;
+      for (size_t j = 1; j < obs.clique.size(); ++j) {
+        const RobotState& o = obs.clique[j].state;
+        c = std::min(c, (p - (o.p + tau * o.v)).norm() - 2.0 * lim.radius);
+      }
+      for (const BetaPoint& b : self.obstacles) {
+        const Vec3 q = b.dynamic ? Vec3(b.p + tau * b.v) : b.p;
+        const double safe = b.dynamic ? lim.radius + b.radius : lim.radius;
+        c = std::min(c, (p - q).norm() - safe);
+      }
+    }
+    return c;
   }
 
   double horizon_ = 0.15;
@@ -287,6 +327,8 @@ class GrfPredictive final : public Controller {
   std::vector<const Energy*> pairwise_;
   bool current_input_ = false;
   bool filter_enabled_ = false;
+  enum class Fallback { kBestSampled, kBraking, kUniform };
+  Fallback fallback_ = Fallback::kBestSampled;
   double filter_horizon_ = 0.5;
   double filter_margin_ = 0.03;
   int capacity_ = 1;

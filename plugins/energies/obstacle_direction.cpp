@@ -1,6 +1,9 @@
 // Direction potential psi_od (eq:obstacle avoidance, eq:bump function) and the
 // bypass term u_gob (eq:heuristic obstacle avoidance), as fixed in the spec
 // (algorithm.md): both act only inside the risk cone theta_ib < theta_III.
+// Option u_go: per_obstacle gives psi_od one reference direction per beta-point
+// (algorithm.md "Not yet measured"; measured in docs/deviations.md, not used
+// by any preset) instead of the direction of the sum.
 #include <algorithm>
 #include <cmath>
 #include <limits>

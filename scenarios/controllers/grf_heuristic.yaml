@@ -1,8 +1,14 @@
 # The shipped default: the paper's controller (grf_paper) plus only the
-# documented, measured changes the safety goal needs (docs/deviations.md).
+# documented, measured changes the safety goal needs (docs/deviations.md,
+# "Safety in crowded crossings"): the hard safety filter on robot i's own
+# candidates (0.5 s held-input check, 0.03 m margin), and, when no candidate of
+# the heuristic cone passes it, the full (theta, phi) grid filtered instead
+# (fallback: uniform). Without the fallback the filter keeps the cone's least-bad
+# candidate, which still heads into the other group in crowded crossings.
 type: grf_predictive
 horizon: 0.15
 inference: {tolerance: 1.0e-6, max_iterations: 50}
+safety_filter: {enabled: true, horizon: 0.5, margin: 0.03, fallback: uniform}
 sampler: {type: heuristic_cone, k_theta: 12, k_phi: 12, n_u: 2, k_u: 0.2}
 energies:
   - {type: inter_robot, k_a: 12, k_t: 2, r_f: 0.421, k_av: 40}

@@ -1,8 +1,10 @@
 # grf_heuristic with the paper's gains for n = 6 robots per group (scalability
-# experiment): k_n = 1.65, k_rp = 25, k_rv = 17. Everything else as grf_heuristic.
+# experiment): k_n = 1.65, k_rp = 25, k_rv = 17. Everything else as grf_heuristic
+# (including its safety_filter).
 type: grf_predictive
 horizon: 0.15
 inference: {tolerance: 1.0e-6, max_iterations: 50}
+safety_filter: {enabled: true, horizon: 0.5, margin: 0.03, fallback: uniform}
 sampler: {type: heuristic_cone, k_theta: 12, k_phi: 12, n_u: 2, k_u: 0.2}
 energies:
   - {type: inter_robot, k_a: 12, k_t: 2, r_f: 0.421, k_av: 40}

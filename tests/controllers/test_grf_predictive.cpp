@@ -527,6 +527,86 @@ TEST(GrfPredictive, SafetyFilterKeepsTheLargestClearanceWhenNoneSurvives) {
   EXPECT_LT((u - Vec3(-0.4, 0.0, 0.0)).norm(), 1e-12) << u.transpose();  // straight away, full magnitude
 }
 
+// Heading at a close static point with the goal straight ahead: u_g points at
+// the point, so no candidate of the heuristic cone (36 degrees around u_g)
+// keeps the margin, while braking and sideways controls of the full grid do.
+TEST(GrfPredictive, SafetyFilterFallbackWhenNoConeCandidatePasses) {
+  Snapshot s;
+  s.reference = TestReference(Vec3(3.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0));
+  s.add(Vec3(0.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0), Vec3::Zero(), {static_point(Vec3(0.25, 0.0, 1.0))});
+  const Observation obs = s.observation();
+  const Energies en({"{type: goal_position}", "{type: goal_velocity}"});
+  const HeuristicSum hs = en.heuristic(s.agents[0], {}, s.reference.sample(s.t));
+  const Eigen::Matrix3Xd cone = candidates(*make<Sampler>("{type: heuristic_cone}"), hs.total);
+  const Eigen::Matrix3Xd grid = candidates(*make<Sampler>("{type: uniform}"), Vec3::Zero());
+  int grid_pass = 0;
+  for (Eigen::Index m = 0; m < cone.cols(); ++m) ASSERT_LT(clearance(obs, cone.col(m)), 0.03) << m;
+  for (Eigen::Index m = 0; m < grid.cols(); ++m) grid_pass += clearance(obs, grid.col(m)) >= 0.03 ? 1 : 0;
+  ASSERT_GT(grid_pass, 0);
+  auto run = [&](const std::string& filter, ControlReport& rep) {
+    return make<Controller>(controller("{type: heuristic_cone}", kGoal, "safety_filter: " + filter))->compute(obs, rep);
+  };
+  auto is_cone_candidate = [&](const Vec3& u) {
+    for (Eigen::Index m = 0; m < cone.cols(); ++m)
+      if ((cone.col(m) - u).norm() < 1e-12) return true;
+    return false;
+  };
+  ControlReport r_def, r_best, r_uni, r_brk;
+  // Default (algorithm.md) = best_sampled: the cone's candidate of largest clearance, still too close.
+  const Vec3 u_def = run("{enabled: true}", r_def);
+  const Vec3 u_best = run("{enabled: true, fallback: best_sampled}", r_best);
+  EXPECT_EQ(u_def, u_best);
+  EXPECT_EQ(r_best.candidates, 1);
+  EXPECT_TRUE(is_cone_candidate(u_best)) << u_best.transpose();
+  EXPECT_LT(clearance(obs, u_best), 0.03);
+  // uniform: the passing candidates of the full grid go to the mean field.
+  const Vec3 u_uni = run("{enabled: true, fallback: uniform}", r_uni);
+  EXPECT_EQ(r_uni.candidates, grid_pass);
+  EXPECT_GE(clearance(obs, u_uni), 0.03) << u_uni.transpose();
+  EXPECT_FALSE(is_cone_candidate(u_uni));
+  // braking: full braking passes here and is kept alone.
+  const Vec3 u_brk = run("{enabled: true, fallback: braking}", r_brk);
+  EXPECT_EQ(r_brk.candidates, 1);
+  EXPECT_LT((u_brk - Vec3(-0.4, 0.0, 0.0)).norm(), 1e-12) << u_brk.transpose();
+  EXPECT_GE(clearance(obs, u_brk), 0.03);
+  // The fallbacks work in the workspace: no allocation once it is sized.
+  if (alloc_probe::kEnabled) {
+    for (const char* f : {"{enabled: true, fallback: uniform}", "{enabled: true, fallback: braking}"}) {
+      auto c = make<Controller>(controller("{type: heuristic_cone}", kGoal, std::string("safety_filter: ") + f));
+      ControlReport r;
+      const Vec3 first = c->compute(obs, r);
+      alloc_probe::Scope scope;
+      const Vec3 again = c->compute(obs, r);
+      const long n = scope.count();
+      EXPECT_EQ(n, 0) << f;
+      EXPECT_EQ(first, again) << f;
+    }
+  }
+}
+
+// Nothing passes anywhere (at rest, 2 cm from a static point): uniform keeps the
+// grid's candidate of largest clearance (straight away), which the cone around the
+// goal direction does not contain; braking has nothing to add at rest.
+TEST(GrfPredictive, SafetyFilterFallbackWhenNothingPasses) {
+  Snapshot s;
+  s.add(Vec3(0.0, 0.0, 1.0), Vec3::Zero(), Vec3::Zero(), {static_point(Vec3(0.14, 0.0, 1.0))});
+  const Observation obs = s.observation();
+  auto run = [&](const std::string& filter, ControlReport& rep) {
+    return make<Controller>(controller("{type: heuristic_cone}", kGoal, "safety_filter: " + filter))->compute(obs, rep);
+  };
+  ControlReport r_best, r_uni, r_brk;
+  const Vec3 u_best = run("{enabled: true}", r_best);
+  const Vec3 u_uni = run("{enabled: true, fallback: uniform}", r_uni);
+  const Vec3 u_brk = run("{enabled: true, fallback: braking}", r_brk);
+  EXPECT_EQ(r_best.candidates, 1);
+  EXPECT_EQ(r_uni.candidates, 1);
+  EXPECT_EQ(r_brk.candidates, 1);
+  EXPECT_GT(u_best.x(), 0.0) << u_best.transpose();  // within 36 degrees of the goal direction (+x)
+  EXPECT_LT((u_uni - Vec3(-0.4, 0.0, 0.0)).norm(), 1e-12) << u_uni.transpose();
+  EXPECT_EQ(u_brk, u_best);
+  EXPECT_GT(clearance(obs, u_uni), clearance(obs, u_best));
+}
+
 TEST(GrfPredictive, DeterministicAndWorkspaceReuse) {
   Snapshot a;
   a.add(Vec3(1.0, 0.0, 1.0), Vec3(0.15, 0.02, 0.0), Vec3(0.1, 0.0, 0.0),
@@ -573,7 +653,9 @@ TEST(GrfPredictive, NoAllocationInSteadyState) {
   a.add(Vec3(0.8, -0.3, 0.95), Vec3(0.1, 0.05, 0.0));
   Snapshot b = a;
   b.add(Vec3(0.7, 0.1, 1.2), Vec3(0.1, 0.0, 0.0));
-  for (const char* extra : {"safety_filter: {enabled: true}", "neighbor_model: current_input", "horizon: 0.15"}) {
+  for (const char* extra : {"safety_filter: {enabled: true}", "safety_filter: {enabled: true, fallback: uniform}",
+                            "safety_filter: {enabled: true, fallback: braking}", "neighbor_model: current_input",
+                            "horizon: 0.15"}) {
     auto c = make<Controller>(controller("{type: heuristic_cone}", kAll, extra));
     const Observation oa = a.observation(), ob = b.observation();
     ControlReport r;
@@ -611,6 +693,7 @@ TEST(GrfPredictive, EdgeCasesAndValidation) {
   EXPECT_THROW(make<Controller>(controller("{type: uniform}", kGoal, "neighbor_model: bogus")), ConfigError);
   EXPECT_THROW(make<Controller>(controller("{type: uniform}", kGoal, "inference: {max_iterations: 0}")), ConfigError);
   EXPECT_THROW(make<Controller>(controller("{type: uniform}", kGoal, "safety_filter: {margin: -0.1}")), ConfigError);
+  EXPECT_THROW(make<Controller>(controller("{type: uniform}", kGoal, "safety_filter: {fallback: bogus}")), ConfigError);
   EXPECT_THROW(make<Controller>(std::string("{type: grf_predictive, ") + kGoal + "}"), ConfigError);  // no sampler
   EXPECT_THROW(make<Controller>(controller("{type: goal_position}", kGoal)), ConfigError);  // not a sampler
 }

@@ -2,6 +2,7 @@
 // the bypass direction u_gob (frame, gating, head-on), batching.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -286,6 +287,59 @@ TEST(ObstacleDirection, UnaryBatchEqualsColumnByColumnAndAdds) {
     nonzero += one(0) > 0.0;
   }
   EXPECT_GT(nonzero, n / 2);
+}
+
+// u_go: per_obstacle. psi_od of a candidate (p, v) for a member whose state at
+// t is `now`; the obstacles are not moved (t + H = t here).
+double psi_member(const Energy& e, const RobotState& now, const Vec3& p, const Vec3& v,
+                  const std::vector<BetaPoint>& obstacles, const Vec3& u_avoid) {
+  Agent a;
+  a.state = now;
+  a.obstacles = obstacles;
+  UnaryInput in{a, std::span<const BetaPoint>(obstacles), {}, 0.15, u_avoid, u_avoid, Limits{}};
+  Eigen::Matrix3Xd pm = p, vm = v;
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(1);
+  e.add_unary(in, pm, vm, out);
+  return out(0);
+}
+
+TEST(ObstacleDirection, PerObstacleReferenceDirections) {
+  auto sum = make<Energy>("{type: obstacle_direction}");
+  auto per = make<Energy>("{type: obstacle_direction, u_go: per_obstacle}");
+  const RobotState now{Vec3::Zero(), Vec3(0.3, 0, 0)};
+  // Two points symmetric about the path: their bypass terms cancel sideways, so the
+  // summed u_go is +x, along v, and psi_od = 0; per obstacle each beta has its own
+  // bypass direction, theta_III from the direction to beta, i.e. theta_III -
+  // atan(0.05 / 0.3) from v; both in sector I (rho = 2).
+  const std::vector<BetaPoint> pair = {static_point(Vec3(0.3, 0.05, 0)), static_point(Vec3(0.3, -0.05, 0))};
+  const Vec3 u_avoid = heuristic(*sum, now, pair).avoidance;
+  EXPECT_NEAR(u_avoid.y(), 0.0, 1e-12);
+  EXPECT_EQ(psi_member(*sum, now, now.p, now.v, pair, u_avoid), 0.0);
+  const double off_path = std::asin(0.18 / std::hypot(0.3, 0.05)) - std::atan2(0.05, 0.3);
+  EXPECT_NEAR(psi_member(*per, now, now.p, now.v, pair, u_avoid), 2 * 10.0 * 2.0 * (std::exp(off_path) - 1.0),
+              1e-9);
+  // The reference is fixed at t: a candidate turning towards one point's bypass edge
+  // pays nothing for that point and more for the other.
+  const Vec3 edge = heuristic(*per, now, {pair[0]}).total.normalized();  // bypass of the left point
+  const Vec3 v_edge = 0.3 * edge;
+  const double other = std::acos(std::clamp(edge.dot(heuristic(*per, now, {pair[1]}).total.normalized()), -1.0, 1.0));
+  // rho alone, from the summed form with u_go opposite to v (angle pi).
+  const double rho_other = psi(*sum, Vec3::Zero(), v_edge, {pair[1]}, -v_edge) / (10.0 * (std::exp(kPi) - 1.0));
+  ASSERT_GT(rho_other, 0.0);
+  EXPECT_NEAR(psi_member(*per, now, now.p, v_edge, pair, u_avoid), 10.0 * rho_other * (std::exp(other) - 1.0), 1e-9);
+  // A point outside the risk cone at t (no bypass) but inside it for the candidate:
+  // the reference is away from the point.
+  const std::vector<BetaPoint> side = {static_point(Vec3(0.3, 0.2, 0))};
+  ASSERT_EQ(heuristic(*per, now, side).total, Vec3::Zero());
+  const Vec3 v_turn(0.3, 0.1, 0);
+  const Vec3 away = -side[0].p.normalized();
+  const double rho_turn = psi(*sum, Vec3::Zero(), v_turn, side, -v_turn) / (10.0 * (std::exp(kPi) - 1.0));
+  ASSERT_GT(rho_turn, 0.0);
+  const double ang = std::acos(v_turn.normalized().dot(away));
+  EXPECT_NEAR(psi_member(*per, now, now.p, v_turn, side, u_avoid), 10.0 * rho_turn * (std::exp(ang) - 1.0), 1e-9);
+  // The heuristic term u_gob does not depend on the option.
+  EXPECT_EQ(heuristic(*per, now, pair).total, heuristic(*sum, now, pair).total);
+  EXPECT_THROW(make<Energy>("{type: obstacle_direction, u_go: bogus}"), ConfigError);
 }
 
 TEST(ObstacleDirection, DeclaredBounds) {

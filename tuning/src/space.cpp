@@ -161,7 +161,8 @@ void walk(const Params& params, const std::vector<ParamSpec>& specs, const std::
       for (size_t i = 0; i < count; ++i) {
         const auto l = labels(i);
         if (std::find(l.begin(), l.end(), next) != l.end()) idx.push_back(i);
-        have += (have.empty() ? "" : ", ") + l.front();
+        if (!have.empty()) have += ", ";
+        have += l.front();
       }
       if (idx.empty()) throw ConfigError(loc, here, "no element named '" + next + "' in '" + here + "' (have: " + have + ")");
     }
@@ -288,28 +289,32 @@ SearchSpace resolve_space(const SpaceFile& file, const LoadedScene& scene, const
     d.unit = spec.unit;
     d.declared = spec.bounds_str();
     if (d.declared.empty()) d.declared = "(-inf, inf)";
-    const std::string decl = "declared bounds of '" + spec.name + "' are " + d.declared;
+    const std::string decl = "declared bounds " + d.declared + " of '" + spec.name + "'";
     auto below = [&](double x) { return spec.lower_open ? x <= spec.lower : x < spec.lower; };
     auto above = [&](double x) { return spec.upper_open ? x >= spec.upper : x > spec.upper; };
+    // Defaults: the declared bounds; an open finite end is moved inside by 0.1 % of the declared range.
+    const double span = spec.upper - spec.lower;
     if (e.has_lower) {
       if (below(e.lower) || above(e.lower))
         throw ConfigError(e.lower_loc, e.path + ".lower", "lower " + num(e.lower) + " is outside the " + decl);
       d.lower = e.lower;
     } else {
-      if (!std::isfinite(spec.lower) || spec.lower_open)
-        throw ConfigError(e.loc, e.path, "no `lower:` given and the " + decl +
-                                             (spec.lower_open ? " (open at the lower end)" : "") + "; give `lower:`");
-      d.lower = spec.lower;
+      if (!std::isfinite(spec.lower))
+        throw ConfigError(e.loc, e.path, "no `lower:` given and the " + decl + " have no finite lower end; give `lower:`");
+      if (spec.lower_open && !std::isfinite(span))
+        throw ConfigError(e.loc, e.path, "no `lower:` given and the " + decl + " are open at the lower end; give `lower:`");
+      d.lower = spec.lower_open ? spec.lower + 1e-3 * span : spec.lower;
     }
     if (e.has_upper) {
       if (below(e.upper) || above(e.upper))
         throw ConfigError(e.upper_loc, e.path + ".upper", "upper " + num(e.upper) + " is outside the " + decl);
       d.upper = e.upper;
     } else {
-      if (!std::isfinite(spec.upper) || spec.upper_open)
-        throw ConfigError(e.loc, e.path, "no `upper:` given and the " + decl +
-                                             (spec.upper_open ? " (open at the upper end)" : "") + "; give `upper:`");
-      d.upper = spec.upper;
+      if (!std::isfinite(spec.upper))
+        throw ConfigError(e.loc, e.path, "no `upper:` given and the " + decl + " have no finite upper end; give `upper:`");
+      if (spec.upper_open && !std::isfinite(span))
+        throw ConfigError(e.loc, e.path, "no `upper:` given and the " + decl + " are open at the upper end; give `upper:`");
+      d.upper = spec.upper_open ? spec.upper - 1e-3 * span : spec.upper;
     }
     if (!(d.lower < d.upper))
       throw ConfigError(e.has_upper ? e.upper_loc : e.loc, e.path,

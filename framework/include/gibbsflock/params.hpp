@@ -46,6 +46,7 @@ enum class ParamType {
   String,
   Choice,      // a string from a fixed list
   Vector,      // list of doubles (optionally of fixed size)
+  Strings,     // list of strings (e.g. opening tags)
   Points,      // list of fixed-size double vectors, e.g. waypoints
   Section,     // a mapping with its own declared fields
   Records,     // a list of Sections
@@ -64,6 +65,7 @@ struct Value {
   double d = 0.0;
   std::string s;
   std::vector<double> vec;
+  std::vector<std::string> strings;
   std::vector<std::vector<double>> points;
   std::vector<Params> records;   // Section: exactly one; Records: any number
   std::vector<PluginEntry> plugins;  // Plugin: exactly one; PluginList: any number
@@ -96,6 +98,7 @@ struct ParamSpec {
   static ParamSpec string(std::string name, std::string def, std::string doc);
   static ParamSpec choice(std::string name, std::string def, std::vector<std::string> choices, std::string doc);
   static ParamSpec vector(std::string name, std::vector<double> def, int size, std::string unit, std::string doc);
+  static ParamSpec string_list(std::string name, std::vector<std::string> def, std::string doc);
   static ParamSpec point_list(std::string name, int size, std::string unit, std::string doc);
   static ParamSpec section(std::string name, std::vector<ParamSpec> fields, std::string doc);
   static ParamSpec records(std::string name, std::vector<ParamSpec> fields, std::string doc);
@@ -123,6 +126,7 @@ struct Params {
   bool get_bool(const std::string& name) const;
   const std::string& get_string(const std::string& name) const;  // String or Choice
   const std::vector<double>& get_vector(const std::string& name) const;
+  const std::vector<std::string>& get_strings(const std::string& name) const;
   Vec3 get_vec3(const std::string& name) const;
   const std::vector<std::vector<double>>& get_points(const std::string& name) const;
   const Params& get_section(const std::string& name) const;
