@@ -43,7 +43,7 @@ def main(folder):
         if e["stage"] != stage:
             stage = e["stage"]
             ax.axvline(e["index"], color="grey", ls=":", lw=0.8)
-            ax.text(e["index"], band * 1.02, " " + stage, fontsize=7, color="grey", va="bottom")
+            ax.text(e["index"], band * 1.0, " " + stage, fontsize=7, color="grey", va="top", rotation=90)
     hold = doc.get("holdout")
     if hold:
         for key, color in (("default", "tab:orange"), ("tuned", "tab:green")):

@@ -55,6 +55,8 @@ const std::vector<std::pair<std::string, std::string>>& metric_catalogue() {
       {"violation_steps", "robot-steps in violation of any rule"},
       {"violation_fraction", "violation_steps / (robots x steps)"},
       {"violation_depth", "sum over the distance rules of (rule - minimum distance)+ / rule"},
+      {"candidates_per_robot_step", "sampled candidate controls per robot and step (computational cost)"},
+      {"iterations_per_robot_step", "mean-field iterations per robot and step (computational cost)"},
   };
   return c;
 }
@@ -112,6 +114,9 @@ RunMetrics extract_metrics(const std::string& metrics_json, const SceneFacts& fa
   const double nsteps = std::max<double>(1.0, num(j.value("steps", json(facts.steps))));
   m["violation_fraction"] = steps / (robots * nsteps);
   m["violation_depth"] = depth;
+  const json cs = j.value("controller_stats", json::object());
+  m["candidates_per_robot_step"] = num(cs.value("candidates_per_robot_step", json()));
+  m["iterations_per_robot_step"] = num(cs.value("iterations_per_robot_step", json()));
   return m;
 }
 

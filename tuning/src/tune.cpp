@@ -33,7 +33,10 @@ namespace gibbsflock::tuning {
 namespace {
 
 std::atomic<bool> g_interrupt{false};
-extern "C" void on_sigint(int) { g_interrupt.store(true); }
+// First Ctrl-C: stop after the running evaluation and save; a second one quits at once.
+extern "C" void on_sigint(int) {
+  if (g_interrupt.exchange(true)) _exit(130);
+}
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -300,11 +303,21 @@ int run_tune(const TuneOptions& opt, Registry& registry) {
 
   const bool tty = isatty(STDERR_FILENO);
   auto last_save = std::chrono::steady_clock::now();
-  int last_sim = 0, saved_at = 0;
+  auto last_eval = last_save;
+  std::vector<double> recent;  // wall seconds of the latest simulated evaluations (the time-left estimate)
+  int last_sim = 0, last_hits = 0, saved_at = 0;
   double last_best = INFINITY;
   tracker.on_evaluation = [&](const Tracker& t, const TrackedEvaluation& e) {
     const auto now = std::chrono::steady_clock::now();
-    const bool fresh = problem.simulated_points() != last_sim;
+    const bool fresh = problem.recorded_hits() == last_hits;
+    last_hits = problem.recorded_hits();
+    if (problem.simulated_points() != last_sim) {
+      const double dt = std::chrono::duration<double>(now - last_eval).count() /
+                        std::max(1, problem.simulated_points() - last_sim);
+      recent.push_back(dt);
+      if (recent.size() > 20) recent.erase(recent.begin());
+    }
+    last_eval = now;
     last_sim = problem.simulated_points();
     if (t.evaluations() - saved_at >= 25 || std::chrono::duration<double>(now - last_save).count() > 60) {
       save(false);
@@ -313,7 +326,12 @@ int run_tune(const TuneOptions& opt, Registry& registry) {
     }
     if (opt.quiet) return;
     const double elapsed = std::chrono::duration<double>(now - t_start).count();
-    const double per = problem.simulated_points() > 0 ? problem.simulated_seconds() / problem.simulated_points() : NAN;
+    double per = NAN;
+    if (!recent.empty()) {
+      per = 0;
+      for (double r : recent) per += r;
+      per /= static_cast<double>(recent.size());
+    }
     const double left = per * std::max(0, opt.budget - t.evaluations());
     const bool improved = t.best().result.value < last_best;
     last_best = t.best().result.value;
