@@ -921,7 +921,7 @@ def plot_plan(folder, out_dir, written):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title("References, top view (openings coloured by tag)")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8)
     ax3 = fig.add_subplot(1, 2, 2, projection="3d")
     draw_scene(ax3, holder, gcol)
     for g, r in refs.items():

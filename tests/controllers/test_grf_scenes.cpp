@@ -47,7 +47,7 @@ groups:
 }
 
 TEST(GrfScenes, DoorsWithoutCollisionAndAtTheGoals) {
-  for (uint64_t seed : {1u, 2u}) {
+  for (uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
     SceneOptions o;
     o.seed = seed;
     const json m = fly(load_scene(kScenes + "/doors.yaml", o, gibbsflock::testing::registry()));

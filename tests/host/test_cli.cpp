@@ -83,3 +83,23 @@ TEST(Cli, ExitCodes) {
   EXPECT_NE(out.find("--force"), std::string::npos) << out;
   EXPECT_EQ(run_cli(args + " --force", &out), 0) << out;
 }
+
+TEST(Cli, SweepWritesJsonAndMarkdownPerValue) {
+  const std::string dir = gibbsflock::testing::temp_dir("cli_sweep");
+  std::string out;
+  ASSERT_EQ(run_cli("run " + kSrc + "/scenarios/doors.yaml --set time.duration=2 --sweep 'groups.*.controller.sampler.k_u=0.1,0.5' "
+                    "--seeds 1-2 --quiet --out " + dir + "/s", &out), 0) << out;
+  const std::string j = read(dir + "/s/sweep.json");
+  EXPECT_NE(j.find("\"parameter\": \"groups.*.controller.sampler.k_u\""), std::string::npos) << j;
+  for (const char* d : {"/s/value0/seed1/metrics.json", "/s/value0/seed2/metrics.json", "/s/value1/seed2/metrics.json"})
+    EXPECT_TRUE(fs::exists(dir + d)) << d;
+  EXPECT_NE(read(dir + "/s/sweep.md").find("| 0.5 |"), std::string::npos);
+  // A wider cone gives more candidates per step: the swept value really reached the controller.
+  const auto c0 = read(dir + "/s/value0/seed1/metrics.json"), c1 = read(dir + "/s/value1/seed1/metrics.json");
+  auto candidates = [](const std::string& m) {
+    const auto k = m.find("\"candidates_per_robot_step\":");
+    return std::stod(m.substr(k + 28));
+  };
+  EXPECT_LT(candidates(c0), candidates(c1));
+  EXPECT_EQ(run_cli("run " + kSrc + "/scenarios/doors.yaml --seeds 1-2 --out " + dir + "/t", &out), 2) << out;  // --seeds needs --sweep
+}
