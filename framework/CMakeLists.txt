@@ -9,6 +9,7 @@ add_library(gibbsflock SHARED
   src/scene.cpp
   src/world.cpp
   src/simulator.cpp
+  src/sensing.cpp
   src/metrics.cpp
   src/recorder.cpp
   src/run.cpp

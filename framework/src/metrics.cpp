@@ -128,6 +128,23 @@ std::string Simulation::metrics_json(double wall_seconds) const {
   cs["energy_evaluations_per_robot_step"] = static_cast<double>(sum_energy_) / rs;
   cs["max_iterations"] = max_iterations_;
   j["controller_stats"] = cs;
+  if (!exact_sensing_) {
+    const SensingStats st = sensing_stats();
+    const int64_t used = st.heard + st.held;
+    json se;
+    se["position_noise"] = sensing_.position_noise;
+    se["velocity_noise"] = sensing_.velocity_noise;
+    se["delay"] = sensing_.delay_steps * dt_;
+    se["packet_loss"] = sensing_.packet_loss;
+    se["states_heard"] = st.heard;
+    se["states_lost"] = st.lost;
+    se["states_held"] = st.held;
+    se["states_dropped"] = st.dropped;
+    se["loss_rate"] = st.heard + st.lost > 0 ? static_cast<double>(st.lost) / static_cast<double>(st.heard + st.lost) : 0.0;
+    se["mean_age"] = used > 0 ? st.sum_age / static_cast<double>(used) : 0.0;
+    se["max_age"] = st.max_age;
+    j["sensing"] = se;
+  }
   json tm;
   tm["note"] = "wall-clock figures vary between runs; everything else is deterministic";
   tm["t_cal_avg"] = sum_compute_ / samples;  // all robots' control computation per step (the paper's t_cal^avg)
@@ -136,6 +153,10 @@ std::string Simulation::metrics_json(double wall_seconds) const {
   tm["wall_time"] = wall_seconds;
   tm["real_time_factor"] = wall_seconds > 0 ? time() / wall_seconds : 0.0;
   tm["threads"] = threads_;
+  if (control_budget_ > 0.0) {
+    tm["control_budget"] = control_budget_;
+    tm["over_budget_robot_steps"] = over_budget_steps_;
+  }
   j["timing"] = tm;
   return j.dump(2) + "\n";
 }

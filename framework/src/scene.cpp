@@ -7,6 +7,7 @@
 #include <set>
 
 #include "gibbsflock/registry.hpp"
+#include "gibbsflock/sensing.hpp"
 
 namespace fs = std::filesystem;
 
@@ -19,7 +20,12 @@ const std::vector<ParamSpec>& scene_schema() {
     s.push_back(ParamSpec::string("name", "", "scene name, used in result folders").make_required());
     s.push_back(ParamSpec::integer("seed", 1, 0, std::numeric_limits<int64_t>::max(), "seed of every random draw (start jitter, sensing noise)"));
     s.push_back(ParamSpec::section("time", {ParamSpec::positive("dt", 0.05, "s", "control and integration step"),
-                                            ParamSpec::positive("duration", 80.0, "s", "simulated time")},
+                                            ParamSpec::positive("duration", 80.0, "s", "simulated time"),
+                                            ParamSpec::real("control_budget", 0.0, "s", 0.0, inf,
+                                                            "wall-time budget of one robot's control per step (0: none)")
+                                                .not_tunable(),
+                                            ParamSpec::choice("over_budget", "warn", {"warn", "fail"},
+                                                              "a control over the budget: warn (count it) or fail the run")},
                                    "time stepping"));
     s.push_back(ParamSpec::section(
         "robot",
@@ -46,6 +52,21 @@ const std::vector<ParamSpec>& scene_schema() {
         "robot groups; groups do not communicate, each is a dynamic obstacle to the others");
     groups.required = true;
     s.push_back(groups);
+    s.push_back(ParamSpec::section(
+        "sensing",
+        {ParamSpec::real("position_noise", 0.0, "m", 0.0, inf,
+                         "sigma of seeded Gaussian noise per axis on perceived positions of other robots"),
+         ParamSpec::real("velocity_noise", 0.0, "m/s", 0.0, inf, "sigma of the noise on perceived velocities"),
+         ParamSpec::real("delay", 0.0, "s", 0.0, inf, "age of every heard robot state; a multiple of time.dt"),
+         ParamSpec::real("packet_loss", 0.0, "", 0.0, 1.0,
+                         "probability that a robot misses another robot's state in a step; the last state "
+                         "received is used instead, with its age")
+             .open_upper(),
+         ParamSpec::positive("max_age", 0.5, "s", "a held state older than this is forgotten: that robot is not perceived"),
+         ParamSpec::boolean("obstacle_noise", true, "apply the position and velocity noise to moving obstacles too"),
+         ParamSpec::boolean("extrapolate", false,
+                            "perceive a delayed or held state moved forward by its age at its heard velocity")},
+        "imperfect sensing and communication (all zero: exact, the paper's setting)"));
     s.push_back(ParamSpec::section(
         "success",
         {ParamSpec::positive("centroid_tolerance", 0.3, "m", "each group's centroid within this of its goal at the end"),
@@ -155,6 +176,7 @@ void check_scene(const Params& s) {
   if (!((hi.array() > lo.array()).all())) arena.fail("max", "arena max must exceed min on every axis");
   const Params& time = s.get_section("time");
   if (time.get_double("dt") > time.get_double("duration")) time.fail("dt", "dt is longer than the duration");
+  (void)SensingOptions::from(s.get_section("sensing"), time.get_double("dt"));  // fails on a delay off the dt grid
   const Params& robot = s.get_section("robot");
   if (robot.get_double("sensing_radius") <= 2 * robot.get_double("radius"))
     robot.fail("sensing_radius", "sensing radius must exceed the robot diameter 2*radius, or collisions go unseen");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <sstream>
 
 #include "gibbsflock/static_world.hpp"
@@ -67,6 +68,11 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int t
   centroid_tol_ = success.get_double("centroid_tolerance");
   robot_tol_ = success.get_double("robot_tolerance");
   steady_tol_ = s.get_section("metrics").get_double("steady_velocity_tolerance");
+  sensing_ = SensingOptions::from(s.get_section("sensing"), dt_);
+  exact_sensing_ = sensing_.exact();
+  noise_ = SensingNoise(seed_);
+  control_budget_ = time.get_double("control_budget");
+  fail_over_budget_ = time.get_string("over_budget") == "fail";
 
   SceneInfo info;
   info.scene_name = scene_name_;
@@ -185,6 +191,25 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int t
     obstacles_[i].reserve(world_->shapes().size() + dynamic_.size() + 32);
   }
 
+  if (!exact_sensing_) {
+    others_.resize(n);
+    heard_.resize(n);
+    view_neighbours_.resize(n);
+    view_obstacles_.resize(n);
+    sensing_stats_.assign(n, SensingStats{});
+    initial_ = states_;
+    if (sensing_.delay_steps > 0) {
+      history_.assign(n * static_cast<size_t>(sensing_.delay_steps + 1), RobotState{});
+      history_u_.assign(history_.size(), Vec3::Zero());
+    }
+    for (size_t i = 0; i < n; ++i) {
+      others_[i].reserve(32);
+      heard_[i].reserve(64);
+      view_neighbours_[i].reserve(32);
+      view_obstacles_[i].reserve(world_->shapes().size() + dynamic_.size() + 32);
+    }
+  }
+
   cell_ = std::max(limits_.sensing_radius + max_dynamic_radius, 1e-3);
   // The grid covers the arena plus a margin; robots outside fall in the border cells.
   const Vec3 extent = arena_max_ - arena_min_;
@@ -241,8 +266,13 @@ void Simulation::perceive() {
                        std::to_string(step_));
     }
   }
-  // Counting sort of robots into grid cells.
   const int n = robot_count();
+  if (!exact_sensing_ && sensing_.delay_steps > 0) {
+    const size_t slot = static_cast<size_t>(step_ % (sensing_.delay_steps + 1)) * static_cast<size_t>(n);
+    std::copy(states_.begin(), states_.end(), history_.begin() + static_cast<std::ptrdiff_t>(slot));
+    std::copy(u_prev_.begin(), u_prev_.end(), history_u_.begin() + static_cast<std::ptrdiff_t>(slot));
+  }
+  // Counting sort of robots into grid cells.
   std::fill(cell_start_.begin(), cell_start_.end(), 0);
   for (int i = 0; i < n; ++i) {
     robot_cell_[static_cast<size_t>(i)] = cell_index(states_[static_cast<size_t>(i)].p);
@@ -262,6 +292,7 @@ void Simulation::perceive() {
     auto& obs = obstacles_[ui];
     nb.clear();
     obs.clear();
+    if (!exact_sensing_) others_[ui].clear();
     world_->static_points(p, rs, obs);
     const int c = robot_cell_[ui];
     const int cx = c % cells_[0], cy = (c / cells_[0]) % cells_[1], cz = c / (cells_[0] * cells_[1]);
@@ -285,6 +316,7 @@ void Simulation::perceive() {
               b.dynamic = true;
               b.source = -1;
               obs.push_back(b);
+              if (!exact_sensing_) others_[ui].push_back(j);
             }
           }
         }
@@ -309,15 +341,152 @@ void Simulation::perceive() {
   auto perceive_and_sort = [&](int i) {
     perceive_one(i);
     canonical(i);
+    if (!exact_sensing_) {
+      perceive_view(i);
+      auto& view = view_obstacles_[static_cast<size_t>(i)];
+      std::sort(view.begin(), view.end(), [](const BetaPoint& a, const BetaPoint& b) {
+        if (a.dynamic != b.dynamic) return !a.dynamic;
+        if (a.source != b.source) return a.source < b.source;
+        if (a.p.x() != b.p.x()) return a.p.x() < b.p.x();
+        if (a.p.y() != b.p.y()) return a.p.y() < b.p.y();
+        return a.p.z() < b.p.z();
+      });
+    }
   };
   parallel(n, perceive_and_sort);
   for (int i = 0; i < n; ++i) {
     const size_t ui = static_cast<size_t>(i);
+    const auto& obs = exact_sensing_ ? obstacles_[ui] : view_obstacles_[ui];
     agents_[ui].id = i;
     agents_[ui].state = states_[ui];
     agents_[ui].u_prev = u_prev_[ui];
-    agents_[ui].obstacles = std::span<const BetaPoint>(obstacles_[ui].data(), obstacles_[ui].size());
+    agents_[ui].obstacles = std::span<const BetaPoint>(obs.data(), obs.size());
   }
+  // A heard neighbour carries the obstacles it perceives itself (what it would share).
+  if (!exact_sensing_)
+    for (int i = 0; i < n; ++i)
+      for (Agent& a : view_neighbours_[static_cast<size_t>(i)]) a.obstacles = agents_[static_cast<size_t>(a.id)].obstacles;
+}
+
+// Robot i's view of the others: each robot in reach is heard (state measured
+// delay_steps ago, plus noise) unless its packet is lost this step; then the
+// last state received is used while it is younger than max_age. Static
+// closest points come from the map and stay exact.
+void Simulation::perceive_view(int i) {
+  const size_t ui = static_cast<size_t>(i);
+  const int n = robot_count();
+  const int d = sensing_.delay_steps;
+  const double rc = limits_.radius;
+  SensingStats& st = sensing_stats_[ui];
+  auto& heard = heard_[ui];
+  auto& vnb = view_neighbours_[ui];
+  auto& vobs = view_obstacles_[ui];
+  vnb.clear();
+  vobs.clear();
+  for (const BetaPoint& b : obstacles_[ui])
+    if (!b.dynamic) vobs.push_back(b);
+  auto hear = [&](int j, RobotState& x, Vec3& u, double& age) {
+    const size_t uj = static_cast<size_t>(j);
+    if (sensing_.packet_loss == 0.0 || noise_.uniform(step_, i, j, 7) >= sensing_.packet_loss) {
+      if (d == 0) {
+        x = states_[uj];
+        u = u_prev_[uj];
+      } else if (step_ < d) {  // before t = 0 the robots hovered at their start
+        x = initial_[uj];
+        u = Vec3::Zero();
+      } else {
+        const size_t slot = static_cast<size_t>((step_ - d) % (d + 1)) * static_cast<size_t>(n);
+        x = history_[slot + uj];
+        u = history_u_[slot + uj];
+      }
+      if (sensing_.position_noise > 0) x.p += sensing_.position_noise * noise_.gaussian3(step_, i, j, 0);
+      if (sensing_.velocity_noise > 0) x.v += sensing_.velocity_noise * noise_.gaussian3(step_, i, j, 3);
+      age = d * dt_;
+      ++st.heard;
+      if (sensing_.packet_loss > 0.0) {
+        auto it = std::find_if(heard.begin(), heard.end(), [j](const Heard& h) { return h.id == j; });
+        if (it == heard.end()) it = heard.insert(heard.end(), Heard{});
+        *it = Heard{j, step_ - d, x, u};
+      }
+    } else {
+      ++st.lost;
+      auto it = std::find_if(heard.begin(), heard.end(), [j](const Heard& h) { return h.id == j; });
+      if (it == heard.end() || (step_ - it->stamp) * dt_ > sensing_.max_age + 1e-9) {
+        ++st.dropped;
+        return false;
+      }
+      ++st.held;
+      x = it->state;
+      u = it->u_prev;
+      age = static_cast<double>(step_ - it->stamp) * dt_;
+    }
+    st.sum_age += age;
+    st.max_age = std::max(st.max_age, age);
+    if (sensing_.extrapolate) x.p += age * x.v;  // what a robot would do with a stamped message
+    return true;
+  };
+  RobotState x;
+  Vec3 u;
+  double age = 0.0;
+  for (int j : neighbours_[ui])
+    if (hear(j, x, u, age)) {
+      Agent a;
+      a.id = j;
+      a.state = x;
+      a.u_prev = u;
+      a.age = age;
+      vnb.push_back(a);
+    }
+  for (int j : others_[ui])
+    if (hear(j, x, u, age)) {
+      BetaPoint b;
+      b.p = x.p;
+      b.v = x.v;
+      b.radius = rc;
+      b.dynamic = true;
+      b.source = -1;
+      b.age = age;
+      vobs.push_back(b);
+    }
+  const Vec3& p = states_[ui].p;
+  for (size_t k = 0; k < dynamic_.size(); ++k) {
+    BetaPoint b = dynamic_[k];
+    if ((b.p - p).norm() > limits_.sensing_radius + b.radius) continue;
+    if (sensing_.obstacle_noise) {
+      const int key = n + static_cast<int>(k);  // moving obstacles draw after the robots
+      if (sensing_.position_noise > 0) b.p += sensing_.position_noise * noise_.gaussian3(step_, i, key, 0);
+      if (sensing_.velocity_noise > 0) b.v += sensing_.velocity_noise * noise_.gaussian3(step_, i, key, 3);
+    }
+    vobs.push_back(b);
+  }
+  // Forget what is too old to be used again (keeps the list short).
+  if (sensing_.packet_loss > 0.0)
+    heard.erase(std::remove_if(heard.begin(), heard.end(),
+                               [&](const Heard& h) { return (step_ - h.stamp) * dt_ > sensing_.max_age + 1e-9; }),
+                heard.end());
+}
+
+void Simulation::build_clique(int i) {
+  const size_t ui = static_cast<size_t>(i);
+  auto& clique = cliques_[ui];
+  clique.clear();
+  clique.push_back(agents_[ui]);
+  if (exact_sensing_)
+    for (int j : neighbours_[ui]) clique.push_back(agents_[static_cast<size_t>(j)]);
+  else
+    for (const Agent& a : view_neighbours_[ui]) clique.push_back(a);
+}
+
+std::span<const Agent> Simulation::clique(int i) {
+  build_clique(i);
+  const auto& c = cliques_[static_cast<size_t>(i)];
+  return {c.data(), c.size()};
+}
+
+SensingStats Simulation::sensing_stats() const {
+  SensingStats total;
+  for (const SensingStats& s : sensing_stats_) total.add(s);
+  return total;
 }
 
 void Simulation::control() {
@@ -326,10 +495,8 @@ void Simulation::control() {
   const auto wall0 = std::chrono::steady_clock::now();
   auto control_one = [&](int i) {
     const size_t ui = static_cast<size_t>(i);
-    auto& clique = cliques_[ui];
-    clique.clear();
-    clique.push_back(agents_[ui]);
-    for (int j : neighbours_[ui]) clique.push_back(agents_[static_cast<size_t>(j)]);
+    build_clique(i);
+    const auto& clique = cliques_[ui];
     Observation obs;
     obs.t = t;
     obs.dt = dt_;
@@ -359,6 +526,18 @@ void Simulation::control() {
       throw RunError("controller '" + controllers_[ui]->type_name() + "' " + errors_[ui] + " (" +
                      where(g, i, step_, t) + ")");
     }
+    if (control_budget_ > 0.0 && compute_seconds_[ui] > control_budget_) {
+      ++over_budget_steps_;
+      const GroupRuntime& g = groups_[static_cast<size_t>(group_of_[ui])];
+      const std::string msg = "controller '" + controllers_[ui]->type_name() + "' took " +
+                              std::to_string(compute_seconds_[ui] * 1e3) + " ms, over time.control_budget " +
+                              std::to_string(control_budget_ * 1e3) + " ms (" + where(g, i, step_, t) + ")";
+      if (fail_over_budget_) throw RunError(msg);
+      if (!warned_budget_) {
+        std::cerr << "warning: " << msg << "; further overruns are counted in metrics.json\n";
+        warned_budget_ = true;
+      }
+    }
     sum_compute_ += compute_seconds_[ui];
     sum_candidates_ += reports_[ui].candidates;
     sum_iterations_ += reports_[ui].iterations;
@@ -370,10 +549,8 @@ void Simulation::control() {
 
 Vec3 Simulation::compute_control(int i, ControlReport& report) {
   const size_t ui = static_cast<size_t>(i);
-  auto& clique = cliques_[ui];
-  clique.clear();
-  clique.push_back(agents_[ui]);
-  for (int j : neighbours_[ui]) clique.push_back(agents_[static_cast<size_t>(j)]);
+  build_clique(i);
+  const auto& clique = cliques_[ui];
   Observation obs;
   obs.t = time();
   obs.dt = dt_;

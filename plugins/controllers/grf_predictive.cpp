@@ -22,6 +22,7 @@
 #include <cmath>
 #include <limits>
 #include <span>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -82,6 +83,13 @@ class GrfPredictive final : public Controller {
 
   void configure(const Params& p, const BuildContext& ctx) override {
     horizon_ = p.get_double("horizon");
+    if (horizon_ < ctx.scene().dt)
+    {
+      std::ostringstream msg;
+      msg << "the prediction horizon (" << horizon_ << " s) is shorter than time.dt (" << ctx.scene().dt
+          << " s): a candidate is held for a whole step, so H >= dt";
+      p.fail("horizon", msg.str());
+    }
     const Params& inference = p.get_section("inference");
     options_.tolerance = inference.get_double("tolerance");
     options_.max_iterations = static_cast<int>(inference.get_int("max_iterations"));
@@ -143,7 +151,14 @@ class GrfPredictive final : public Controller {
 
       int n = 0;
       if (h == 0 || !current_input_) {
+        // A guard column right after the block catches a sampler that writes
+        // past its capacity (the buffer has one spare column for it).
+        w.u.col(offset + capacity_).setConstant(kGuard);
         n = sampler_->sample(sum.total, lim.u_max, w.u.middleCols(offset, capacity_));
+        if (!(w.u.col(offset + capacity_).array() == kGuard).all())
+          throw std::logic_error("grf_predictive: sampler '" + sampler_->type_name() +
+                                 "' wrote past its candidate buffer (capacity " + std::to_string(capacity_) +
+                                 " columns)");
         if (n < 1 || n > capacity_)
           throw std::logic_error("grf_predictive: sampler '" + sampler_->type_name() + "' wrote " + std::to_string(n) +
                                  " candidates (capacity " + std::to_string(capacity_) + ")");
@@ -227,7 +242,7 @@ class GrfPredictive final : public Controller {
 
     void prepare(const Observation& obs, int capacity) {
       const size_t c = obs.clique.size();
-      grow(u, static_cast<Eigen::Index>(c) * capacity);
+      grow(u, static_cast<Eigen::Index>(c) * capacity + 1);  // + the guard column
       grow(p, static_cast<Eigen::Index>(c) * capacity);
       grow(v, static_cast<Eigen::Index>(c) * capacity);
       grow(offset, c);
@@ -258,7 +273,12 @@ class GrfPredictive final : public Controller {
     for (int m = 0; m < n; ++m) w.clearance[static_cast<size_t>(m)] = clearance(obs, w.u.col(off + m));
     int kept = keep_passing(off, n);
     if (kept == 0 && fallback_ == Fallback::kUniform) {
+      w.u.col(off + capacity_ - 1).setConstant(kGuard);
       n = sampler_->sample(Vec3::Zero(), obs.limits.u_max, w.u.middleCols(off, capacity_ - 1));
+      if (!(w.u.col(off + capacity_ - 1).array() == kGuard).all())
+        throw std::logic_error("grf_predictive: sampler '" + sampler_->type_name() +
+                               "' wrote past its candidate buffer (capacity " + std::to_string(capacity_ - 1) +
+                               " columns)");
       for (int m = 0; m < n; ++m) w.clearance[static_cast<size_t>(m)] = clearance(obs, w.u.col(off + m));
       kept = keep_passing(off, n);
     } else if (kept == 0 && fallback_ == Fallback::kBraking) {
@@ -332,6 +352,7 @@ class GrfPredictive final : public Controller {
   double filter_horizon_ = 0.5;
   double filter_margin_ = 0.03;
   int capacity_ = 1;
+  static constexpr double kGuard = 1.2345678901234567e300;  // no control is ever this large
   Workspace ws_;
 };
 

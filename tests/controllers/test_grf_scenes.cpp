@@ -57,6 +57,19 @@ TEST(GrfScenes, DoorsWithoutCollisionAndAtTheGoals) {
   }
 }
 
+TEST(GrfScenes, DoorsNoisyWithoutViolationOverTenSeeds) {
+  // Issue 8's acceptance: mild noise, one step of delay, 5 % loss (docs/sensing.md).
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    SceneOptions o;
+    o.seed = seed;
+    const json m = fly(load_scene(kScenes + "/doors_noisy.yaml", o, gibbsflock::testing::registry()));
+    EXPECT_EQ(collisions(m), 0) << "seed " << seed << ": " << m["collisions"].dump();
+    EXPECT_TRUE(m["success"].get<bool>()) << "seed " << seed << ": " << m["groups"].dump();
+    EXPECT_NEAR(m["sensing"]["loss_rate"].get<double>(), 0.05, 0.01);  // the setting reached the run
+    EXPECT_GT(m["sensing"]["mean_age"].get<double>(), 0.05 - 1e-9);
+  }
+}
+
 TEST(GrfScenes, OpenSpaceSpacingWithinFivePercentOfRf) {
   const json m = fly(load_scene(kScenes + "/open_space.yaml", {}, gibbsflock::testing::registry()));
   const double nn = m["groups"]["flock"]["steady_nn_distance"].get<double>();

@@ -227,3 +227,95 @@ groups:
     EXPECT_NE(read(opts.out_dir + "/status.json").find("failed"), std::string::npos);
   }
 }
+
+TEST(Run, SamplerWritingPastItsBufferStopsTheRun) {
+  // The sampler returns a legal count, so only the guard column can tell.
+  const std::string text = std::string(R"(name: overrun
+arena: {min: [0, -3, 0], max: [16, 3, 3]}
+groups:
+  - {name: a, count: 3, start: [2, 0, 1], goal: [3, 0, 1],
+     reference: {type: waypoints, speed: 0.1, points: [[2, 0, 1]]},
+     controller: {type: grf_predictive,
+       sampler: {type: overrun_sampler, library: )") +
+                           GIBBSFLOCK_TEST_EXTRA_PLUGIN_DIR + R"(/libgibbsflock_overrun_sampler.so, capacity: 5, extra: 1},
+       energies: [{type: inter_robot}, {type: goal_position}]}}
+)";
+  Registry reg;
+  reg.load_directories({GIBBSFLOCK_TEST_PLUGIN_DIR});
+  const LoadedScene s = load_scene_text(text, "/tmp/overrun.yaml", "/tmp", {}, reg);
+  RunOptions opts;
+  opts.out_dir = gibbsflock::testing::temp_dir("overrun");
+  try {
+    run_scene(s, reg, opts);
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("sampler 'overrun_sampler' wrote past its candidate buffer"), std::string::npos) << m;
+    EXPECT_NE(m.find("robot 0"), std::string::npos) << m;
+    EXPECT_NE(m.find("step 0"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(fs::exists(opts.out_dir + "/metrics.json"));
+  EXPECT_TRUE(fs::exists(opts.out_dir + "/FAILED"));
+}
+
+TEST(Run, SamplerWithinItsBufferRuns) {
+  // The same plugin with extra: 0 is well behaved: the guard does not fire.
+  const std::string text = std::string(R"(name: in_bounds
+arena: {min: [0, -3, 0], max: [16, 3, 3]}
+time: {duration: 1}
+groups:
+  - {name: a, count: 3, start: [2, 0, 1], goal: [3, 0, 1],
+     reference: {type: waypoints, speed: 0.1, points: [[2, 0, 1]]},
+     controller: {type: grf_predictive,
+       sampler: {type: overrun_sampler, library: )") +
+                           GIBBSFLOCK_TEST_EXTRA_PLUGIN_DIR + R"(/libgibbsflock_overrun_sampler.so, capacity: 5, extra: 0},
+       energies: [{type: inter_robot}, {type: goal_position}]}}
+)";
+  Registry reg;
+  reg.load_directories({GIBBSFLOCK_TEST_PLUGIN_DIR});
+  const LoadedScene s = load_scene_text(text, "/tmp/in_bounds.yaml", "/tmp", {}, reg);
+  RunOptions opts;
+  opts.out_dir = gibbsflock::testing::temp_dir("in_bounds");
+  EXPECT_NO_THROW(run_scene(s, reg, opts));
+  EXPECT_TRUE(fs::exists(opts.out_dir + "/metrics.json"));
+}
+
+TEST(Run, ControlTimeBudgetWarnsOrFails) {
+  auto scene = [](const std::string& action) {
+    return std::string(R"(name: budget
+arena: {min: [0, -3, 0], max: [16, 3, 3]}
+time: {duration: 0.5, control_budget: 0.002, over_budget: )") + action + R"(}
+groups:
+  - {name: a, count: 2, start: [2, 0, 1], goal: [3, 0, 1],
+     reference: {type: waypoints, speed: 0.1, points: [[2, 0, 1]]},
+     controller: {type: faulty_controller, library: )" +
+           GIBBSFLOCK_TEST_EXTRA_PLUGIN_DIR + "/libgibbsflock_nan_controller.so, mode: slow, sleep_ms: 10, from_step: 2}}\n";
+  };
+  Registry reg;
+  reg.load_directories({GIBBSFLOCK_TEST_PLUGIN_DIR});
+  {
+    // A 10 ms sleep cannot fit a 2 ms budget, however fast the machine.
+    const LoadedScene s = load_scene_text(scene("fail"), "/tmp/budget.yaml", "/tmp", {}, reg);
+    RunOptions opts;
+    opts.out_dir = gibbsflock::testing::temp_dir("budget_fail");
+    try {
+      run_scene(s, reg, opts);
+      FAIL() << "no error";
+    } catch (const RunError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("controller 'faulty_controller' took"), std::string::npos) << m;
+      EXPECT_NE(m.find("over time.control_budget"), std::string::npos) << m;
+      EXPECT_NE(m.find("robot 0"), std::string::npos) << m;
+      EXPECT_NE(m.find("step 2"), std::string::npos) << m;
+    }
+    EXPECT_TRUE(fs::exists(opts.out_dir + "/FAILED"));
+  }
+  {
+    const LoadedScene s = load_scene_text(scene("warn"), "/tmp/budget.yaml", "/tmp", {}, reg);
+    RunOptions opts;
+    opts.out_dir = gibbsflock::testing::temp_dir("budget_warn");
+    const RunResult r = run_scene(s, reg, opts);
+    // Steps 2..9 of both robots are over budget: 8 steps x 2 robots.
+    EXPECT_NE(r.metrics_json.find("\"over_budget_robot_steps\": 16"), std::string::npos) << r.metrics_json;
+  }
+}

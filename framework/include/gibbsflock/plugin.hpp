@@ -18,7 +18,7 @@
 
 // Bumped on any change to an interface header, a struct that crosses the
 // boundary or the manifest layout. Exact match required.
-#define GIBBSFLOCK_PLUGIN_ABI_VERSION 2u  // 2: ParamType::Strings
+#define GIBBSFLOCK_PLUGIN_ABI_VERSION 3u  // 2: ParamType::Strings; 3: Agent/BetaPoint age
 
 #define GIBBSFLOCK_STR2(x) #x
 #define GIBBSFLOCK_STR(x) GIBBSFLOCK_STR2(x)

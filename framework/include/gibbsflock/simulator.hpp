@@ -13,6 +13,7 @@
 #include "gibbsflock/reference.hpp"
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/scene.hpp"
+#include "gibbsflock/sensing.hpp"
 #include "gibbsflock/worker_pool.hpp"
 
 namespace gibbsflock {
@@ -104,12 +105,23 @@ class Simulation {
 
   // Runs perception on the current state (step() does this itself).
   void sense() { perceive(); }
-  // What robot i perceived at the last perception: same-group neighbours (by
-  // index) and beta-points (static closest points, other-group robots, moving obstacles).
+  // The same-group robots within r_s of robot i at the last perception (by
+  // index, true distances): the neighbours of the metrics.
   const std::vector<int>& neighbours(int i) const { return neighbours_[static_cast<size_t>(i)]; }
+  // What robot i's controller saw at the last perception: its clique (itself
+  // first, then the neighbours it heard, as heard) and its beta-points (static
+  // closest points, other-group robots, moving obstacles). Equal to the truth
+  // when sensing is exact.
+  std::span<const Agent> clique(int i);
   std::span<const BetaPoint> perceived(int i) const {
-    return {obstacles_[static_cast<size_t>(i)].data(), obstacles_[static_cast<size_t>(i)].size()};
+    const auto& v = exact_sensing_ ? obstacles_[static_cast<size_t>(i)] : view_obstacles_[static_cast<size_t>(i)];
+    return {v.data(), v.size()};
   }
+  const SensingOptions& sensing() const { return sensing_; }
+  // Sum of every robot's sensing counters so far.
+  SensingStats sensing_stats() const;
+  // Robot-steps whose control exceeded time.control_budget (wall time; 0 without a budget).
+  int64_t over_budget_steps() const { return over_budget_steps_; }
 
   // Metrics as JSON (call after finish()).
   std::string metrics_json(double wall_seconds) const;
@@ -118,6 +130,8 @@ class Simulation {
 
  private:
   void perceive();
+  void perceive_view(int i);
+  void build_clique(int i);
   void control();
   void integrate();
   void accumulate_metrics();
@@ -157,6 +171,28 @@ class Simulation {
   std::vector<double> compute_seconds_;
   std::vector<std::string> errors_;
   std::vector<double> clearance_;
+
+  // Imperfect sensing: the perceived view beside the truth (unused when exact).
+  struct Heard {
+    int32_t id = -1;
+    int64_t stamp = 0;  // step the state was measured at
+    RobotState state;   // as heard, noise included
+    Vec3 u_prev = Vec3::Zero();
+  };
+  SensingOptions sensing_;
+  bool exact_sensing_ = true;
+  SensingNoise noise_{1};
+  std::vector<RobotState> history_, initial_;  // ring of the last delay+1 steps' states, robot-major per slot
+  std::vector<Vec3> history_u_;
+  std::vector<std::vector<int>> others_;            // other-group robots within reach (true distances)
+  std::vector<std::vector<Heard>> heard_;           // last state received from each robot (with packet loss)
+  std::vector<std::vector<Agent>> view_neighbours_;  // neighbours as heard
+  std::vector<std::vector<BetaPoint>> view_obstacles_;
+  std::vector<SensingStats> sensing_stats_;
+  double control_budget_ = 0.0;
+  bool fail_over_budget_ = false;
+  int64_t over_budget_steps_ = 0;
+  bool warned_budget_ = false;
 
   // Uniform grid for neighbour search (cell >= the largest perception radius).
   double cell_ = 1.0;

@@ -23,6 +23,7 @@ struct BetaPoint {
   double radius = 0.0;   // r_beta: 0 for static points
   bool dynamic = false;  // other-group robot or moving obstacle
   int32_t source = -1;   // index of the obstacle source (or -1 for a robot of another group)
+  double age = 0.0;      // seconds since this state was measured (0 with exact sensing)
 };
 
 struct ReferenceSample {
@@ -48,6 +49,7 @@ struct Agent {
   RobotState state;
   Vec3 u_prev = Vec3::Zero();
   std::span<const BetaPoint> obstacles;
+  double age = 0.0;  // seconds since `state` was measured (0 for the robot itself and with exact sensing)
 };
 
 // Everything a controller may use to compute robot i's control at time t.
