@@ -13,6 +13,13 @@ target_compile_definitions(gibbsflock_test_support PUBLIC
 
 add_subdirectory(plugins)
 
+# Sanitizer builds run several times slower; give them room instead of flaky timeouts.
+if(GIBBSFLOCK_SANITIZE)
+  set(gibbsflock_test_timeout 2400)
+else()
+  set(gibbsflock_test_timeout 600)
+endif()
+
 get_property(all_plugins GLOBAL PROPERTY GIBBSFLOCK_PLUGIN_TARGETS)
 file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${test_sources})
@@ -20,23 +27,23 @@ foreach(src ${test_sources})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE gibbsflock_test_support GTest::gtest_main)
   add_dependencies(${name} gibbsflock_cli ${all_plugins} gibbsflock_test_plugins)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 endforeach()
 
 # The out-of-tree example plugin, built against an installed copy of this tree.
 add_test(NAME out_of_tree_plugin
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/out_of_tree.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 600)
+set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 
 # The figure script on a short run, a comparison and a sweep.
 add_test(NAME figures COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/test_figures.sh $<TARGET_FILE:gibbsflock_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(figures PROPERTIES TIMEOUT 300)
+set_tests_properties(figures PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 
 # The bad-input catalogue (tests/bad_inputs/*.yaml).
 add_test(NAME bad_input_catalogue
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/run_catalogue.py $<TARGET_FILE:gibbsflock_cli>
           ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs ${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins ${PROJECT_SOURCE_DIR})
-set_tests_properties(bad_input_catalogue PROPERTIES TIMEOUT 600)
+set_tests_properties(bad_input_catalogue PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 
 # The tuning library's tests (tests/tuning/test_*.cpp) link it.
 if(TARGET gibbsflock_tuning)

@@ -1,6 +1,7 @@
 #include "gibbsflock/batch.hpp"
 
 #include <atomic>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <mutex>
@@ -21,7 +22,11 @@ std::vector<uint64_t> parse_seeds(const std::string& text) {
   auto number = [&](const std::string& s) -> uint64_t {
     if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos)
       throw ConfigError(where, "", "expected seeds like 1-10 or 1,3,5; '" + s + "' is not a number");
-    return std::stoull(s);
+    uint64_t v = 0;
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec != std::errc() || end != s.data() + s.size())
+      throw ConfigError(where, "", "seed '" + s + "' is too large (at most " + std::to_string(UINT64_MAX) + ")");
+    return v;
   };
   while (std::getline(ss, part, ',')) {
     const auto dash = part.find('-');

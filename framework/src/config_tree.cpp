@@ -1,6 +1,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <fstream>
 #include <sstream>
 
@@ -148,8 +149,9 @@ void apply_at(ConfigNode& node, const std::vector<std::string>& parts, size_t k,
     if (seg == "*") {
       for (auto& item : node.items) targets.push_back(&item);
     } else if (std::all_of(seg.begin(), seg.end(), ::isdigit)) {
-      const size_t idx = std::stoul(seg);
-      if (idx >= node.items.size())
+      size_t idx = 0;
+      const auto [end, ec] = std::from_chars(seg.data(), seg.data() + seg.size(), idx);
+      if (ec != std::errc() || end != seg.data() + seg.size() || idx >= node.items.size())
         throw ConfigError(where, o.path, "index " + seg + " is past the end of '" + done + "' (" +
                                              std::to_string(node.items.size()) + " elements)");
       targets.push_back(&node.items[idx]);

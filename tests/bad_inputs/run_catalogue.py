@@ -32,10 +32,11 @@ def main():
         with tempfile.TemporaryDirectory() as tmp:
             subst = lambda s: s.format(scene=path, tmp=tmp, test_plugins=test_plugins, src=src)
             for cmd in header["setup"]:
-                # A setup command may only touch the case's own temporary folder.
+                # A setup command may only touch the case's own temporary folder
+                # (and read the test plugins, to copy them there).
                 cmd = subst(cmd)
                 for token in shlex.split(cmd):
-                    if token.startswith("/") and not token.startswith(tmp):
+                    if token.startswith("/") and not token.startswith(tmp) and not token.startswith(test_plugins + "/"):
                         raise SystemExit(f"{name}: setup command names a path outside the case folder: {token}")
                 subprocess.run(cmd, shell=True, check=True)
             # The case is run from a copy whose placeholders are filled in.

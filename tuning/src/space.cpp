@@ -1,6 +1,7 @@
 #include "gibbsflock/tuning/space.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -151,8 +152,9 @@ void walk(const Params& params, const std::vector<ParamSpec>& specs, const std::
     if (next == "*") {
       for (size_t i = 0; i < count; ++i) idx.push_back(i);
     } else if (!next.empty() && std::all_of(next.begin(), next.end(), ::isdigit)) {
-      const size_t i = std::stoul(next);
-      if (i >= count)
+      size_t i = 0;
+      const auto [end, ec] = std::from_chars(next.data(), next.data() + next.size(), i);
+      if (ec != std::errc() || end != next.data() + next.size() || i >= count)
         throw ConfigError(loc, here, "index " + next + " is past the end of '" + here + "' (" + std::to_string(count) +
                                          " elements)");
       idx.push_back(i);
