@@ -1,10 +1,11 @@
 # gibbsflock_add_plugin(NAME src.cpp [LIBS ...]): one plugin, one shared module,
-# hidden visibility so that only the manifest symbol is exported.
+# hidden visibility so that only the manifest symbol is exported. Every plugin
+# links the host (interfaces) and the plugin SDK (shapes, mean field).
 function(gibbsflock_add_plugin name)
   cmake_parse_arguments(ARG "" "OUTPUT_DIR" "LIBS" ${ARGN})
   set(target gibbsflock_${name})
   add_library(${target} MODULE ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${target} PRIVATE gibbsflock::gibbsflock ${ARG_LIBS})
+  target_link_libraries(${target} PRIVATE gibbsflock::gibbsflock gibbsflock::sdk ${ARG_LIBS})
   if(NOT ARG_OUTPUT_DIR)
     set(ARG_OUTPUT_DIR ${GIBBSFLOCK_PLUGIN_BUILD_DIR})
   endif()

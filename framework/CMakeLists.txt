@@ -15,8 +15,6 @@ add_library(gibbsflock SHARED
   src/run.cpp
   src/batch.cpp
   src/worker_pool.cpp
-  src/geometry.cpp
-  src/mean_field.cpp
 )
 add_library(gibbsflock::gibbsflock ALIAS gibbsflock)
 target_include_directories(gibbsflock PUBLIC

@@ -3,7 +3,7 @@
 include(GoogleTest)
 add_library(gibbsflock_test_support STATIC support/plugin_test.cpp)
 target_include_directories(gibbsflock_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gibbsflock_test_support PUBLIC gibbsflock GTest::gtest yaml-cpp)
+target_link_libraries(gibbsflock_test_support PUBLIC gibbsflock gibbsflock::sdk GTest::gtest yaml-cpp)
 target_compile_definitions(gibbsflock_test_support PUBLIC
   GIBBSFLOCK_TEST_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
   GIBBSFLOCK_TEST_EXTRA_PLUGIN_DIR="${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins"

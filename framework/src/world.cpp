@@ -7,7 +7,6 @@
 #include <limits>
 #include <stdexcept>
 
-#include "gibbsflock/geometry.hpp"
 #include "gibbsflock/static_world.hpp"
 
 namespace gibbsflock {

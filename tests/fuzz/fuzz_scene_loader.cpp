@@ -31,7 +31,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     int64_t robots = 0;
     for (const auto& g : s.params.get_records("groups")) robots += g.get_int("count");
     const auto& t = s.params.get_section("time");
-    if (robots <= 64 && t.get_double("duration") / t.get_double("dt") < 1e6) {
+    // Planned references (OMPL) are left out of the simulation build: planning
+    // takes seconds in an instrumented build (a libFuzzer timeout, not a bug),
+    // and the planner has its own tests for bad inputs.
+    bool planned = false;
+    for (const auto& g : s.params.get_records("groups")) planned = planned || g.get_plugin("reference").type == "ompl";
+    if (!planned && robots <= 64 && t.get_double("duration") / t.get_double("dt") < 1e6) {
       Simulation sim(s, registry(), 1);  // builds obstacles, references, controllers; start checks
       for (int k = 0; k < 3 && sim.step_index() < sim.total_steps(); ++k) sim.step();
     }

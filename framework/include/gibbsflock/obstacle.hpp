@@ -28,6 +28,13 @@ class StaticShape {
   virtual std::string describe() const = 0;
 };
 
+// Signed distance from p to the shape's surface (negative inside), from the
+// interface alone.
+inline double signed_distance(const StaticShape& shape, const Vec3& p) {
+  const double d = (p - shape.closest_point(p)).norm();
+  return shape.contains(p) ? -d : d;
+}
+
 // A passage through a wall that a reference planner may be asked to use.
 struct Opening {
   std::string tag;

@@ -67,9 +67,6 @@ std::shared_ptr<const StaticShape> make_box(const Vec3& center, const Vec3& size
 std::shared_ptr<const StaticShape> make_cylinder(const Eigen::Vector2d& center_xy, double radius, double z_min,
                                                  double z_max);
 
-// Signed distance from p to the shape's surface (negative inside).
-double signed_distance(const StaticShape& shape, const Vec3& p);
-
 // JSON helpers for describe(): a number that round-trips (non-finite as null),
 // a vector as a JSON array, and a JSON array of the shapes' descriptions.
 std::string json_number(double x);

@@ -137,11 +137,6 @@ std::shared_ptr<const StaticShape> make_cylinder(const Eigen::Vector2d& center_x
   return std::make_shared<const CylinderShape>(center_xy, radius, z_min, z_max);
 }
 
-double signed_distance(const StaticShape& shape, const Vec3& p) {
-  const double d = (p - shape.closest_point(p)).norm();
-  return shape.contains(p) ? -d : d;
-}
-
 std::string json_number(double x) {
   if (!std::isfinite(x)) return "null";
   if (x == 0.0) return "0";  // also for -0

@@ -1,0 +1,16 @@
+# The plugin SDK: code plugins share but the host never uses — box and
+# cylinder shapes, polylines, and the mean-field solver. A static library with
+# hidden visibility, so each plugin keeps its one exported symbol.
+add_library(gibbsflock_sdk STATIC src/geometry.cpp src/mean_field.cpp)
+add_library(gibbsflock::sdk ALIAS gibbsflock_sdk)
+set_target_properties(gibbsflock_sdk PROPERTIES
+  EXPORT_NAME sdk
+  POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(gibbsflock_sdk PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(gibbsflock_sdk PUBLIC gibbsflock::gibbsflock)
+install(TARGETS gibbsflock_sdk EXPORT gibbsflockTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/gibbsflock DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
