@@ -46,6 +46,28 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 include(cmake/GibbsflockPlugin.cmake)
 
 add_subdirectory(framework)
+
+# The distributed mode (framework/dds): on when Cyclone DDS (cyclonedds-dev) and
+# its IDL compiler (cyclonedds-tools) are found.
+find_package(CycloneDDS CONFIG QUIET)
+find_program(GIBBSFLOCK_IDLC idlc)
+if(CycloneDDS_FOUND AND GIBBSFLOCK_IDLC)
+  set(gibbsflock_dds_default ON)
+else()
+  set(gibbsflock_dds_default OFF)
+endif()
+option(GIBBSFLOCK_DDS "Build the distributed mode over Cyclone DDS (gibbsflock sim/node/launch --transport dds)"
+  ${gibbsflock_dds_default})
+if(GIBBSFLOCK_DDS)
+  if(NOT CycloneDDS_FOUND OR NOT GIBBSFLOCK_IDLC)
+    message(FATAL_ERROR "GIBBSFLOCK_DDS=ON needs Cyclone DDS and idlc: apt-get install cyclonedds-dev cyclonedds-tools")
+  endif()
+  enable_language(C)
+  add_subdirectory(framework/dds)
+  message(STATUS "gibbsflock: distributed mode over Cyclone DDS ${CycloneDDS_VERSION}")
+else()
+  message(STATUS "gibbsflock: distributed mode off (Cyclone DDS not found or GIBBSFLOCK_DDS=OFF)")
+endif()
 add_subdirectory(plugins)
 add_subdirectory(tuning)
 add_subdirectory(planners)

@@ -9,6 +9,8 @@ add_library(gibbsflock SHARED
   src/scene.cpp
   src/world.cpp
   src/simulator.cpp
+  src/perception.cpp
+  src/node.cpp
   src/sensing.cpp
   src/metrics.cpp
   src/recorder.cpp

@@ -12,6 +12,7 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev
   libnlopt-dev libnlopt-cxx-dev libceres-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libode-dev
+  cyclonedds-dev cyclonedds-tools
   python3 python3-matplotlib python3-numpy
 )
 
@@ -32,7 +33,7 @@ ensure_packages() {
 # configure once with the same options for demo and test (so the two never
 # flip each other's cache), then build the given targets (default: all).
 build_tree() {
-  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DGIBBSFLOCK_BUILD_TESTS=ON -DGIBBSFLOCK_BUILD_BENCH=ON >/dev/null
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DGIBBSFLOCK_BUILD_TESTS=ON -DGIBBSFLOCK_BUILD_BENCH=ON -DGIBBSFLOCK_DDS=ON >/dev/null
   if [ $# -gt 0 ]; then
     for t in "$@"; do cmake --build "$BUILD_DIR" -j"$JOBS" --target "$t"; done
   else

@@ -15,6 +15,10 @@ add_subdirectory(plugins)
 
 get_property(all_plugins GLOBAL PROPERTY GIBBSFLOCK_PLUGIN_TARGETS)
 file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# The distributed tests (tests/distributed) need the DDS build.
+if(NOT GIBBSFLOCK_DDS)
+  list(FILTER test_sources EXCLUDE REGEX "/distributed/")
+endif()
 foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -22,6 +26,15 @@ foreach(src ${test_sources})
   add_dependencies(${name} gibbsflock_cli ${all_plugins} gibbsflock_test_plugins)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The distributed tests read metrics.json.
+if(GIBBSFLOCK_DDS)
+  file(GLOB dds_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/distributed/test_*.cpp)
+  foreach(src ${dds_test_sources})
+    get_filename_component(name ${src} NAME_WE)
+    target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
+  endforeach()
+endif()
 
 # The out-of-tree example plugin, built against an installed copy of this tree.
 add_test(NAME out_of_tree_plugin

@@ -19,8 +19,12 @@
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/run.hpp"
 #include "gibbsflock/scene.hpp"
+#include "gibbsflock/node.hpp"
 #include "gibbsflock/simulator.hpp"
 #include "gibbsflock/tuning/tune.hpp"
+#ifdef GIBBSFLOCK_HAVE_DDS
+#include "gibbsflock/dds/distributed.hpp"
+#endif
 
 namespace fs = std::filesystem;
 using namespace gibbsflock;
@@ -183,6 +187,104 @@ int describe_plugins(const Registry& reg, const std::string& only) {
   return kOk;
 }
 
+// Options of the distributed mode (docs/distributed.md).
+struct DdsArgs {
+  std::string transport = "inproc";
+  int domain = 0;
+  std::string config;
+  std::string mode = "lockstep";
+  double rate = 1.0, timeout = 5.0, hold = 0.5, start_timeout = 120.0;
+  double loss = 0.0, max_age = 0.5;
+};
+
+void add_connection_args(CLI::App* cmd, DdsArgs& a) {
+  cmd->add_option("--domain", a.domain, "DDS domain id, 0-232 (default 0; give each concurrent run its own)");
+  cmd->add_option("--dds-config", a.config, "Cyclone DDS configuration file (sets CYCLONEDDS_URI; launch: default the "
+                                            "shipped loopback-only framework/dds/loopback.xml)");
+}
+
+void add_sim_args(CLI::App* cmd, DdsArgs& a) {
+  cmd->add_option("--transport", a.transport, "inproc (the default: every controller in this process, as run) or dds");
+  cmd->add_option("--mode", a.mode, "dds: lockstep (the default: every tick waits for every command, identical to run) "
+                                    "or realtime (wall-clock rate, best-effort)");
+  cmd->add_option("--rate", a.rate, "realtime: simulated seconds per wall second (default 1)");
+  cmd->add_option("--timeout", a.timeout, "lockstep: seconds to wait for a tick's commands before the robots missing brake (default 5)");
+  cmd->add_option("--hold", a.hold, "realtime: a robot whose newest command is older than this brakes [s] (default 0.5)");
+  cmd->add_option("--start-timeout", a.start_timeout, "seconds to wait for every robot's node (default 120)");
+}
+
+void add_node_args(CLI::App* cmd, DdsArgs& a) {
+  cmd->add_option("--loss", a.loss, "receive-side message loss: each other robot's state is dropped with this probability, in [0, 1)");
+  cmd->add_option("--max-age", a.max_age, "a held state older than this is forgotten, its robot not perceived [s] (default 0.5)");
+}
+
+// The transport is inproc or dds; DDS options need dds; dds needs the DDS build; the DDS path has exact sensing only.
+void check_transport(CLI::App* cmd, const DdsArgs& a, const std::vector<std::string>& dds_only) {
+  if (a.transport != "inproc" && a.transport != "dds")
+    throw ConfigError(SourceLoc{"--transport " + a.transport, 0, 0}, "", "expected inproc or dds");
+  if (a.transport == "inproc")
+    for (const auto& o : dds_only)
+      if (cmd->count(o) > 0) throw ConfigError(SourceLoc{o, 0, 0}, "", "goes with --transport dds");
+#ifndef GIBBSFLOCK_HAVE_DDS
+  if (a.transport == "dds")
+    throw ConfigError(SourceLoc{"--transport dds", 0, 0}, "",
+                      "this gibbsflock was built without the distributed mode (Cyclone DDS not found): install "
+                      "cyclonedds-dev and cyclonedds-tools and configure with -DGIBBSFLOCK_DDS=ON");
+#endif
+}
+
+void require_dds_build(const std::string& command) {
+#ifndef GIBBSFLOCK_HAVE_DDS
+  throw ConfigError(SourceLoc{command, 0, 0}, "",
+                    "this gibbsflock was built without the distributed mode (Cyclone DDS not found): install "
+                    "cyclonedds-dev and cyclonedds-tools and configure with -DGIBBSFLOCK_DDS=ON");
+#else
+  (void)command;
+#endif
+}
+
+void require_exact_sensing(const LoadedScene& scene) {
+  const Params& s = scene.params.get_section("sensing");
+  if (!SensingOptions::from(s, scene.params.get_section("time").get_double("dt")).exact())
+    throw ConfigError(s.loc, "sensing",
+                      "the distributed mode supports exact sensing only: this scene's sensing: section (noise, delay or "
+                      "packet loss) would be ignored; remove it, or use --loss for receive-side message loss");
+}
+
+// The scene's groups (names, first robot, count) without building anything.
+std::vector<GroupRuntime> group_list(const LoadedScene& scene) {
+  std::vector<GroupRuntime> out;
+  int first = 0;
+  for (const auto& g : scene.params.get_records("groups")) {
+    GroupRuntime r;
+    r.name = g.get_string("name");
+    r.first = first;
+    r.count = static_cast<int>(g.get_int("count"));
+    first += r.count;
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::string default_out(const SceneArgs& a, const LoadedScene& scene, const std::string& suffix) {
+  return "results/" + scene.params.get_string("name") + (a.controller.empty() ? "" : "-" + a.controller) + "-seed" +
+         std::to_string(scene.params.get_int("seed")) + suffix;
+}
+
+void print_transport(const std::string& metrics) {
+  const auto j = nlohmann::json::parse(metrics);
+  if (!j.contains("transport")) return;
+  const auto& t = j["transport"];
+  std::cout << "transport: " << t.value("name", std::string("?")) << " " << t.value("mode", std::string("")) << ", "
+            << fmt(t["wall_seconds"], 2) << " s wall, states published " << fmt(t["state_publish_rate_hz"], 0)
+            << "/s, commands received " << fmt(t["command_rate_hz"], 0) << "/s, each node heard "
+            << fmt(t["node_state_rate_hz"], 0) << " states/s\n";
+  std::cout << "state age: mean " << fmt(t["state_age_ticks"]["mean"], 3) << " ticks (" << fmt(t["state_age_ms"]["mean"], 2)
+            << " ms), max " << fmt(t["state_age_ticks"]["max"], 0) << " ticks (" << fmt(t["state_age_ms"]["max"], 2)
+            << " ms)   braked robot-steps " << fmt(t["braked_robot_steps"]) << "   lost nodes " << fmt(t["lost_nodes"])
+            << "   states lost " << fmt(t["states_lost"]) << "\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -273,6 +375,52 @@ int main(int argc, char** argv) {
   CLI::App* plugins = app.add_subcommand("plugins", "list the plugins found, with their parameters");
   plugins->add_option("--describe", describe, "show one plugin type only");
 
+  // The distributed mode (docs/distributed.md).
+  SceneArgs sim_scene;
+  DdsArgs sim_dds;
+  std::string sim_out;
+  bool sim_force = false, sim_quiet = false;
+  CLI::App* sim_cmd = app.add_subcommand("sim", "the physics, clock and recorder of a distributed run; the commands come "
+                                                "from one node per robot (--transport dds)");
+  add_scene_args(sim_cmd, sim_scene);
+  add_sim_args(sim_cmd, sim_dds);
+  add_connection_args(sim_cmd, sim_dds);
+  sim_cmd->add_option("--out", sim_out, "result folder (default results/<scene>[-<controller>]-seed<N>[-dds-<mode>])");
+  sim_cmd->add_flag("--force", sim_force, "replace an existing result folder");
+  sim_cmd->add_flag("--quiet", sim_quiet, "no progress output");
+
+  SceneArgs node_scene;
+  DdsArgs node_dds;
+  std::string node_robot;
+  double node_die_at = -1.0;
+  bool node_quiet = false;
+  CLI::App* node_cmd = app.add_subcommand("node", "one robot's controller in its own process: hears every robot's state "
+                                                  "over DDS, perceives from it, publishes its command");
+  add_scene_args(node_cmd, node_scene);
+  node_cmd->add_option("--robot", node_robot, "GROUP/INDEX, e.g. purple/0")->required();
+  add_node_args(node_cmd, node_dds);
+  add_connection_args(node_cmd, node_dds);
+  node_cmd->add_option("--start-timeout", node_dds.start_timeout, "seconds to wait for the simulator (default 120)");
+  node_cmd->add_option("--die-at", node_die_at, "fault injection: the node kills itself (SIGKILL) at this simulated time [s]");
+  node_cmd->add_flag("--quiet", node_quiet, "no output but errors");
+
+  SceneArgs launch_scene;
+  DdsArgs launch_dds;
+  std::string launch_out;
+  std::vector<std::string> launch_kills;
+  bool launch_force = false, launch_quiet = false;
+  CLI::App* launch_cmd = app.add_subcommand("launch", "the simulator and one node per robot on this machine (--transport "
+                                                      "dds); writes the same result folder as run");
+  add_scene_args(launch_cmd, launch_scene);
+  add_sim_args(launch_cmd, launch_dds);
+  add_node_args(launch_cmd, launch_dds);
+  add_connection_args(launch_cmd, launch_dds);
+  launch_cmd->add_option("--kill", launch_kills, "fault injection: GROUP/INDEX@T kills that robot's node (SIGKILL) at "
+                                                 "simulated time T [s]; repeatable")->take_all();
+  launch_cmd->add_option("--out", launch_out, "result folder (default results/<scene>[-<controller>]-seed<N>[-dds-<mode>])");
+  launch_cmd->add_flag("--force", launch_force, "replace an existing result folder");
+  launch_cmd->add_flag("--quiet", launch_quiet, "no progress output");
+
   SceneArgs val_args;
   CLI::App* validate = app.add_subcommand("validate", "check a scene (or a controller preset) without running it");
   add_scene_args(validate, val_args);
@@ -311,6 +459,114 @@ int main(int argc, char** argv) {
       std::cout << "OK " << val_args.file << " (" << sim.robot_count() << " robots, " << sim.groups().size()
                 << " groups, " << sim.world().shapes().size() << " static shapes, " << sim.total_steps() << " steps)\n";
       return kOk;
+    }
+
+    if (*sim_cmd || *launch_cmd) {
+      const bool is_launch = launch_cmd->parsed();
+      CLI::App* cmd = is_launch ? launch_cmd : sim_cmd;
+      const SceneArgs& sa = is_launch ? launch_scene : sim_scene;
+      const DdsArgs& da = is_launch ? launch_dds : sim_dds;
+      std::vector<std::string> dds_only = {"--mode", "--rate", "--timeout", "--hold", "--start-timeout", "--domain", "--dds-config"};
+      if (is_launch) dds_only.insert(dds_only.end(), {"--loss", "--max-age", "--kill"});
+      check_transport(cmd, da, dds_only);
+      const LoadedScene scene = load_scene(sa.file, scene_options(sa), registry);
+      const bool dds = da.transport == "dds";
+      std::string out = is_launch ? launch_out : sim_out;
+      if (out.empty()) out = default_out(sa, scene, dds ? "-dds-" + da.mode : "");
+      const bool force = is_launch ? launch_force : sim_force;
+      const bool quiet = is_launch ? launch_quiet : sim_quiet;
+      if (!dds) {  // in-process: exactly `run`
+        RunOptions opts;
+        opts.out_dir = out;
+        opts.force = force;
+        opts.threads = threads;
+        opts.progress = progress_printer(quiet);
+        const RunResult r = run_scene(scene, registry, opts);
+        print_summary(r.metrics_json, r.out_dir);
+        return kOk;
+      }
+#ifdef GIBBSFLOCK_HAVE_DDS
+      require_exact_sensing(scene);
+      dds::SimOptions so;
+      so.connection = dds::Connection{da.domain, da.config};
+      so.mode = dds::parse_mode(da.mode);
+      so.rate = da.rate;
+      so.timeout = da.timeout;
+      so.hold = da.hold;
+      so.start_timeout = da.start_timeout;
+      so.quiet = quiet;
+      if (!(da.hold > 0)) throw ConfigError(SourceLoc{"--hold", 0, 0}, "", "must be positive");
+      if (!(da.start_timeout > 0)) throw ConfigError(SourceLoc{"--start-timeout", 0, 0}, "", "must be positive");
+      dds::check_connection(so.connection);
+      if (is_launch) {
+        if (!(da.loss >= 0.0 && da.loss < 1.0)) throw ConfigError(SourceLoc{"--loss", 0, 0}, "", "the loss must be in [0, 1)");
+        if (!(da.max_age > 0.0)) throw ConfigError(SourceLoc{"--max-age", 0, 0}, "", "must be positive");
+        (void)dds::make_sim_transport(so);  // checks the options before anything starts
+        dds::LaunchOptions lo;
+        lo.executable = fs::read_symlink("/proc/self/exe").string();
+        for (const auto& d : common.plugin_paths) lo.common_args.insert(lo.common_args.end(), {"--plugin-path", d});
+        lo.scene_args.push_back(sa.file);
+        if (!sa.controller.empty()) lo.scene_args.insert(lo.scene_args.end(), {"--controller", sa.controller});
+        for (const auto& s : sa.sets) lo.scene_args.insert(lo.scene_args.end(), {"--set", s});
+        if (sa.seed >= 0) lo.scene_args.insert(lo.scene_args.end(), {"--seed", std::to_string(sa.seed)});
+        lo.sim_args = {"--mode", da.mode, "--rate", format_double(da.rate), "--timeout", format_double(da.timeout),
+                       "--hold", format_double(da.hold), "--start-timeout", format_double(da.start_timeout), "--out", out};
+        if (force) lo.sim_args.push_back("--force");
+        if (quiet) lo.sim_args.push_back("--quiet");
+        lo.node_args = {"--loss", format_double(da.loss), "--max-age", format_double(da.max_age), "--start-timeout",
+                        format_double(da.start_timeout)};
+        for (const auto& g : scene.params.get_records("groups"))
+          for (int64_t k = 0; k < g.get_int("count"); ++k) lo.robots.push_back(g.get_string("name") + "/" + std::to_string(k));
+        for (const auto& k : launch_kills) {
+          const auto at = k.rfind('@');
+          double t = -1;
+          try {
+            size_t used = 0;
+            if (at != std::string::npos) t = std::stod(k.substr(at + 1), &used);
+            if (at == std::string::npos || used != k.size() - at - 1 || !(t >= 0)) t = -1;
+          } catch (const std::exception&) {
+            t = -1;
+          }
+          if (t < 0) throw ConfigError(SourceLoc{"--kill " + k, 0, 0}, "", "expected GROUP/INDEX@T, e.g. purple/1@20");
+          const std::string name = k.substr(0, at);
+          (void)parse_robot(name, group_list(scene));  // names the groups and their sizes
+          lo.kills.emplace_back(name, t);
+        }
+        lo.connection = so.connection;
+        lo.quiet = quiet;
+        prepare_output_dir(out, force);
+        return dds::launch(lo);
+      }
+      auto transport = dds::make_sim_transport(so);
+      RunOptions opts;
+      opts.out_dir = out;
+      opts.force = force;
+      opts.threads = 1;
+      opts.transport = transport.get();
+      opts.progress = progress_printer(quiet);
+      const RunResult r = run_scene(scene, registry, opts);
+      print_summary(r.metrics_json, r.out_dir);
+      print_transport(r.metrics_json);
+      return kOk;
+#endif
+    }
+
+    if (*node_cmd) {
+      require_dds_build("node");
+      const LoadedScene scene = load_scene(node_scene.file, scene_options(node_scene), registry);
+#ifdef GIBBSFLOCK_HAVE_DDS
+      require_exact_sensing(scene);
+      const int robot = parse_robot(node_robot, group_list(scene));
+      dds::NodeOptions no;
+      no.connection = dds::Connection{node_dds.domain, node_dds.config};
+      no.loss = node_dds.loss;
+      no.max_age = node_dds.max_age;
+      no.die_at = node_die_at;
+      no.start_timeout = node_dds.start_timeout;
+      no.quiet = node_quiet;
+      dds::check_connection(no.connection);
+      return dds::run_node(scene, registry, robot, no);
+#endif
     }
 
     if (*tune) {

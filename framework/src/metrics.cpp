@@ -158,6 +158,10 @@ std::string Simulation::metrics_json(double wall_seconds) const {
     tm["over_budget_robot_steps"] = over_budget_steps_;
   }
   j["timing"] = tm;
+  if (transport_) {
+    const std::string t = transport_->stats_json();
+    j["transport"] = t.empty() ? json{{"name", transport_->name()}} : json::parse(t);
+  }
   return j.dump(2) + "\n";
 }
 

@@ -69,7 +69,7 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
 
   std::unique_ptr<Simulation> sim;
   try {
-    sim = std::make_unique<Simulation>(scene, registry, options.threads);
+    sim = std::make_unique<Simulation>(scene, registry, SimulationOptions{options.threads, options.transport, -1});
   } catch (const std::exception& e) {
     fail(e.what());
     throw;
@@ -91,8 +91,12 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
   const std::string partial = (out / "trajectory.csv.partial").string();
   TrajectoryWriter writer(partial);
   std::vector<RobotState> before;
-  const auto t0 = std::chrono::steady_clock::now();
+  auto t0 = std::chrono::steady_clock::now();
   try {
+    if (options.transport) {
+      options.transport->start(*sim);
+      t0 = std::chrono::steady_clock::now();  // the wall time of the run, not of waiting for the nodes
+    }
     while (sim->step_index() < sim->total_steps()) {
       const int64_t k = sim->step_index();
       const double t = sim->time();
@@ -108,12 +112,17 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
       if (options.progress) options.progress(sim->step_index(), sim->total_steps());
     }
     sim->finish();
+    if (options.transport) options.transport->stop(*sim);
     for (int i = 0; i < sim->robot_count(); ++i) {
       const auto& g = sim->groups()[static_cast<size_t>(sim->robot_group()[static_cast<size_t>(i)])];
       writer.row(sim->time(), g.name, i, sim->states()[static_cast<size_t>(i)], Vec3::Zero(), Vec3::Zero());
     }
     writer.close();
   } catch (const std::exception& e) {
+    try {
+      if (options.transport) options.transport->stop(*sim);
+    } catch (...) {
+    }
     try {
       writer.close();
     } catch (...) {

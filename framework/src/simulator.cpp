@@ -5,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "gibbsflock/perception.hpp"
 #include "gibbsflock/static_world.hpp"
 
 namespace gibbsflock {
@@ -50,8 +51,14 @@ std::string where(const GroupRuntime& g, int robot, int64_t step, double t) {
 
 }  // namespace
 
+CommandTransport::~CommandTransport() = default;
+
 Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int threads)
-    : registry_(registry), threads_(std::max(1, threads)) {
+    : Simulation(scene, registry, SimulationOptions{threads, nullptr, -1}) {}
+
+Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const SimulationOptions& options)
+    : registry_(registry), transport_(options.transport), only_robot_(options.only_robot),
+      threads_(std::max(1, options.threads)) {
   const Params& s = scene.params;
   scene_name_ = s.get_string("name");
   seed_ = static_cast<uint64_t>(s.get_int("seed"));
@@ -124,8 +131,11 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int t
     ginfo.start = rt.start;
     ginfo.goal = rt.goal;
     HostBuildContext ctx(registry, ginfo);
+    // A robot's node builds only its own group's reference and its own controller.
+    const int node_robot = options.only_robot;
+    const bool own_group = node_robot < 0 || (node_robot >= rt.first && node_robot < rt.first + rt.count);
     const auto r0 = std::chrono::steady_clock::now();
-    rt.reference = ctx.create<Reference>(g.get_plugin("reference"));
+    if (own_group) rt.reference = ctx.create<Reference>(g.get_plugin("reference"));
     rt.reference_build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
     const PluginEntry& ce = g.get_plugin("controller");
     rt.controller_type = ce.type;
@@ -140,9 +150,11 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int t
       for (int a = 0; a < 3; ++a) p[a] += jitter * (2.0 * rng.uniform() - 1.0);
       RobotState x;
       x.p = p;
+      const int index = static_cast<int>(states_.size());
       states_.push_back(x);
       group_of_.push_back(gi);
-      controllers_.push_back(ctx.create<Controller>(ce));
+      const bool build = node_robot >= 0 ? index == node_robot : transport_ == nullptr;
+      controllers_.push_back(build ? ctx.create<Controller>(ce) : Owned<Controller>{});
     }
     groups_.push_back(std::move(rt));
     ++gi;
@@ -246,26 +258,30 @@ int Simulation::cell_index(const Vec3& p) const {
   return (idx[2] * cells_[1] + idx[1]) * cells_[0] + idx[0];
 }
 
-void Simulation::perceive() {
-  const double t = time();
+void Simulation::moving_obstacles(double t, std::vector<BetaPoint>& out) const {
+  out.resize(dynamic_.size());
   for (size_t k = 0; k < sources_.size(); ++k) {
     const int n = sources_[k]->dynamic_count();
     if (n == 0) continue;
     try {
-      sources_[k]->dynamic_states(t, std::span<BetaPoint>(dynamic_.data() + dynamic_offset_[k], static_cast<size_t>(n)));
+      sources_[k]->dynamic_states(t, std::span<BetaPoint>(out.data() + dynamic_offset_[k], static_cast<size_t>(n)));
     } catch (const std::exception& e) {
-      throw RunError("obstacle source '" + sources_[k]->instance_name() + "' failed at step " + std::to_string(step_) +
-                     ": " + e.what());
+      throw RunError("obstacle source '" + sources_[k]->instance_name() + "' failed at t = " + std::to_string(t) +
+                     " s: " + e.what());
     }
     for (int j = 0; j < n; ++j) {
-      BetaPoint& b = dynamic_[static_cast<size_t>(dynamic_offset_[k] + j)];
+      BetaPoint& b = out[static_cast<size_t>(dynamic_offset_[k] + j)];
       b.dynamic = true;
       b.source = static_cast<int32_t>(k);
       if (!finite(b.p) || !finite(b.v) || !std::isfinite(b.radius))
-        throw RunError("obstacle source '" + sources_[k]->instance_name() + "' returned a non-finite state at step " +
-                       std::to_string(step_));
+        throw RunError("obstacle source '" + sources_[k]->instance_name() + "' returned a non-finite state at t = " +
+                       std::to_string(t) + " s");
     }
   }
+}
+
+void Simulation::perceive() {
+  moving_obstacles(time(), dynamic_);
   const int n = robot_count();
   if (!exact_sensing_ && sensing_.delay_steps > 0) {
     const size_t slot = static_cast<size_t>(step_ % (sensing_.delay_steps + 1)) * static_cast<size_t>(n);
@@ -284,16 +300,18 @@ void Simulation::perceive() {
   for (int i = 0; i < n; ++i)
     cell_items_[static_cast<size_t>(cell_cursor_[static_cast<size_t>(robot_cell_[static_cast<size_t>(i)])]++)] = i;
 
-  const double rs = limits_.sensing_radius, rc = limits_.radius;
+  PerceptionInput in;
+  in.world = world_.get();
+  in.limits = limits_;
+  in.states = std::span<const RobotState>(states_.data(), states_.size());
+  in.group = std::span<const int>(group_of_.data(), group_of_.size());
+  in.moving = std::span<const BetaPoint>(dynamic_.data(), dynamic_.size());
   auto perceive_one = [&](int i) {
     const size_t ui = static_cast<size_t>(i);
-    const Vec3& p = states_[ui].p;
     auto& nb = neighbours_[ui];
     auto& obs = obstacles_[ui];
-    nb.clear();
-    obs.clear();
     if (!exact_sensing_) others_[ui].clear();
-    world_->static_points(p, rs, obs);
+    perception_begin(in, i, nb, obs);
     const int c = robot_cell_[ui];
     const int cx = c % cells_[0], cy = (c / cells_[0]) % cells_[1], cz = c / (cells_[0] * cells_[1]);
     for (int dz = -1; dz <= 1; ++dz)
@@ -305,52 +323,18 @@ void Simulation::perceive() {
           for (int k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
             const int j = cell_items_[static_cast<size_t>(k)];
             if (j == i) continue;
-            const double d = (states_[static_cast<size_t>(j)].p - p).norm();
-            if (group_of_[static_cast<size_t>(j)] == group_of_[ui]) {
-              if (d <= rs) nb.push_back(j);
-            } else if (d <= rs + rc) {
-              BetaPoint b;
-              b.p = states_[static_cast<size_t>(j)].p;
-              b.v = states_[static_cast<size_t>(j)].v;
-              b.radius = rc;
-              b.dynamic = true;
-              b.source = -1;
-              obs.push_back(b);
-              if (!exact_sensing_) others_[ui].push_back(j);
-            }
+            if (perception_consider(in, i, j, nb, obs) == Perceived::kBeta && !exact_sensing_) others_[ui].push_back(j);
           }
         }
-    for (const BetaPoint& b : dynamic_)
-      if ((b.p - p).norm() <= rs + b.radius) obs.push_back(b);
-    std::sort(nb.begin(), nb.end());  // canonical order: by robot index
-    clearance_[ui] = world_->clearance(p);
-  };
-  // Dynamic beta-points from other groups come in grid order; sort them by
-  // position so that the list does not depend on the grid layout.
-  auto canonical = [&](int i) {
-    auto& obs = obstacles_[static_cast<size_t>(i)];
-    // std::sort (no buffer, unlike stable_sort); the order is total up to identical points.
-    std::sort(obs.begin(), obs.end(), [](const BetaPoint& a, const BetaPoint& b) {
-      if (a.dynamic != b.dynamic) return !a.dynamic;
-      if (a.source != b.source) return a.source < b.source;
-      if (a.p.x() != b.p.x()) return a.p.x() < b.p.x();
-      if (a.p.y() != b.p.y()) return a.p.y() < b.p.y();
-      return a.p.z() < b.p.z();
-    });
+    // Other-group robots come in grid order: the canonical sort makes the list independent of the grid.
+    perception_end(in, i, nb, obs);
+    clearance_[ui] = world_->clearance(states_[ui].p);
   };
   auto perceive_and_sort = [&](int i) {
     perceive_one(i);
-    canonical(i);
     if (!exact_sensing_) {
       perceive_view(i);
-      auto& view = view_obstacles_[static_cast<size_t>(i)];
-      std::sort(view.begin(), view.end(), [](const BetaPoint& a, const BetaPoint& b) {
-        if (a.dynamic != b.dynamic) return !a.dynamic;
-        if (a.source != b.source) return a.source < b.source;
-        if (a.p.x() != b.p.x()) return a.p.x() < b.p.x();
-        if (a.p.y() != b.p.y()) return a.p.y() < b.p.y();
-        return a.p.z() < b.p.z();
-      });
+      sort_beta_points(view_obstacles_[static_cast<size_t>(i)]);
     }
   };
   parallel(n, perceive_and_sort);
@@ -519,17 +503,23 @@ void Simulation::control() {
   };
   parallel(n, control_one);
   sum_control_wall_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  account_control(t);
+}
+
+// Faults, budget and counters of the step's controls (from this process or a transport).
+void Simulation::account_control(double t) {
+  const int n = robot_count();
   for (int i = 0; i < n; ++i) {
     const size_t ui = static_cast<size_t>(i);
     if (!errors_[ui].empty()) {
       const GroupRuntime& g = groups_[static_cast<size_t>(group_of_[ui])];
-      throw RunError("controller '" + controllers_[ui]->type_name() + "' " + errors_[ui] + " (" +
+      throw RunError("controller '" + g.controller_type + "' " + errors_[ui] + " (" +
                      where(g, i, step_, t) + ")");
     }
     if (control_budget_ > 0.0 && compute_seconds_[ui] > control_budget_) {
       ++over_budget_steps_;
       const GroupRuntime& g = groups_[static_cast<size_t>(group_of_[ui])];
-      const std::string msg = "controller '" + controllers_[ui]->type_name() + "' took " +
+      const std::string msg = "controller '" + g.controller_type + "' took " +
                               std::to_string(compute_seconds_[ui] * 1e3) + " ms, over time.control_budget " +
                               std::to_string(control_budget_ * 1e3) + " ms (" + where(g, i, step_, t) + ")";
       if (fail_over_budget_) throw RunError(msg);
@@ -643,9 +633,28 @@ void Simulation::accumulate_metrics() {
 }
 
 void Simulation::step() {
+  if (only_robot_ >= 0)
+    throw RunError("this simulation holds one robot's controller only (a node) and cannot be stepped");
   perceive();
   accumulate_metrics();
-  control();
+  if (transport_) {
+    const int n = robot_count();
+    const auto wall0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < n; ++i) {
+      reports_[static_cast<size_t>(i)] = ControlReport{};
+      compute_seconds_[static_cast<size_t>(i)] = 0.0;
+      errors_[static_cast<size_t>(i)].clear();
+    }
+    transport_->commands(*this, std::span<Vec3>(u_cmd_.data(), u_cmd_.size()),
+                         std::span<ControlReport>(reports_.data(), reports_.size()),
+                         std::span<double>(compute_seconds_.data(), compute_seconds_.size()));
+    for (int i = 0; i < n; ++i)
+      if (!finite(u_cmd_[static_cast<size_t>(i)])) errors_[static_cast<size_t>(i)] = "returned a non-finite control";
+    sum_control_wall_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    account_control(time());
+  } else {
+    control();
+  }
   integrate();
   ++step_;
 }

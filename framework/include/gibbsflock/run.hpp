@@ -7,6 +7,7 @@
 
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/scene.hpp"
+#include "gibbsflock/transport.hpp"
 
 namespace gibbsflock {
 
@@ -20,6 +21,8 @@ struct RunOptions {
   std::string out_dir;
   bool force = false;     // replace an existing result folder
   int threads = 1;
+  // Where the commands come from (not owned); nullptr: in-process controllers (`run`).
+  CommandTransport* transport = nullptr;
   // Called every step with (step, total); for progress display.
   std::function<void(int64_t, int64_t)> progress;
 };

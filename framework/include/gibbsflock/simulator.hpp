@@ -14,6 +14,7 @@
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/scene.hpp"
 #include "gibbsflock/sensing.hpp"
+#include "gibbsflock/transport.hpp"
 #include "gibbsflock/worker_pool.hpp"
 
 namespace gibbsflock {
@@ -70,12 +71,25 @@ struct GroupMetrics {
   double time_to_goal = -1.0;
 };
 
+struct SimulationOptions {
+  int threads = 1;
+  // Where the commands come from (not owned; it must outlive the simulation).
+  // nullptr: in-process, one controller object per robot. With a transport no
+  // controller is built here.
+  CommandTransport* transport = nullptr;
+  // A robot's own process (RobotNode): only this robot's controller and its
+  // group's reference are built (the others' references stay empty), and the
+  // simulation is not stepped. -1: not a node.
+  int only_robot = -1;
+};
+
 class Simulation {
  public:
   enum Rule { kInterRobot = 0, kStatic = 1, kDynamic = 2, kArena = 3 };
 
   // Builds obstacles, the world, references and one controller per robot.
   Simulation(const LoadedScene& scene, const Registry& registry, int threads);
+  Simulation(const LoadedScene& scene, const Registry& registry, const SimulationOptions& options);
   ~Simulation();
   // Robots below this count are computed on the calling thread whatever --threads says.
   static int parallel_threshold() { return kParallelMinRobots; }
@@ -93,11 +107,20 @@ class Simulation {
   const std::vector<RobotState>& states() const { return states_; }
   const std::vector<Vec3>& u_cmd() const { return u_cmd_; }
   const std::vector<Vec3>& u_applied() const { return u_applied_; }
+  // Every robot's last applied control (what its neighbours see as u_prev; zero before the first step).
+  const std::vector<Vec3>& u_prev() const { return u_prev_; }
   const std::vector<int>& robot_group() const { return group_of_; }
   const std::vector<GroupRuntime>& groups() const { return groups_; }
   const World& world() const { return *world_; }
   const Limits& limits() const { return limits_; }
   int threads() const { return threads_; }
+  uint64_t seed() const { return seed_; }
+  const std::string& scene_name() const { return scene_name_; }
+  CommandTransport* transport() const { return transport_; }
+  // The moving obstacles at time t, as perception sees them (dynamic, source = index of their obstacle source).
+  void moving_obstacles(double t, std::vector<BetaPoint>& out) const;
+  // Robot i's controller (only where it was built: in-process, or the node's own robot).
+  Controller& controller(int i) const { return *controllers_[static_cast<size_t>(i)]; }
 
   // Computes robot i's control from the last perception without changing the
   // state (benchmarks; step() does the real thing for every robot).
@@ -133,6 +156,7 @@ class Simulation {
   void perceive_view(int i);
   void build_clique(int i);
   void control();
+  void account_control(double t);
   void integrate();
   void accumulate_metrics();
   template <class F>
@@ -140,6 +164,8 @@ class Simulation {
   static constexpr int kParallelMinRobots = 16;
 
   const Registry& registry_;
+  CommandTransport* transport_ = nullptr;
+  int only_robot_ = -1;
   std::string scene_name_;
   uint64_t seed_ = 1;
   double dt_ = 0.05;

@@ -1,0 +1,469 @@
+// The simulator's side of the distributed mode: a CommandTransport that
+// publishes every robot's state each step and collects the nodes' commands.
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "common.hpp"
+#include "gibbsflock/simulator.hpp"
+
+namespace gibbsflock::dds {
+
+namespace {
+
+struct RobotLink {
+  std::string name;  // GROUP/INDEX
+  bool hello = false;
+  bool lost = false;
+  int64_t lost_step = -1;
+  std::string lost_reason;
+  int consecutive_timeouts = 0;
+  // The newest command received.
+  int64_t seq = -2;
+  Vec3 u = Vec3::Zero();
+  ControlReport report;
+  double compute_seconds = 0.0;
+  int64_t applied_seq = -2;  // the command applied last
+  // Counters.
+  int64_t commands = 0, timeouts = 0, braked = 0, late = 0, stale = 0, applied = 0;
+  double command_age_sum = 0.0;  // [ticks], applied commands (realtime)
+  int64_t command_age_max = 0;
+  double command_wall_sum = 0.0, command_wall_max = 0.0;  // publication to arrival [s]
+  // As the node reported them.
+  int64_t used = 0, held = 0, lost_states = 0, dropped = 0, received = 0;
+  double age_sum = 0.0, age_max = 0.0, wall_age_sum = 0.0, wall_age_max = 0.0, uptime = 0.0;
+};
+
+struct Event {
+  std::string kind;  // node_lost, timeout
+  int robot;
+  int64_t step;
+  double t;
+  std::string detail;
+};
+
+class SimTransport final : public CommandTransport {
+ public:
+  explicit SimTransport(const SimOptions& o) : o_(o) {}
+  ~SimTransport() override = default;
+  std::string name() const override { return "dds"; }
+  void start(const Simulation& sim) override;
+  void commands(const Simulation& sim, std::span<Vec3> u, std::span<ControlReport> report,
+                std::span<double> compute_seconds) override;
+  void stop(const Simulation& sim) override;
+  std::string stats_json() const override;
+
+ private:
+  void publish_tick(const Simulation& sim, int32_t phase);
+  void publish_states(const Simulation& sim);
+  void drain(const Simulation* sim);
+  void mark_lost(int i, int64_t step, double t, const std::string& why);
+  bool all_answered(int64_t k) const;
+
+  SimOptions o_;
+  std::unique_ptr<Participant> pp_;
+  dds_entity_t state_wr_ = 0, tick_wr_ = 0, cmd_rd_ = 0, ws_ = 0, cond_ = 0;
+  int n_ = 0;
+  double dt_ = 0.05;
+  std::vector<RobotLink> robots_;
+  std::map<dds_instance_handle_t, int> instance_robot_;
+  std::vector<Event> events_;
+  std::vector<gibbsflock_msg_Command> buf_;
+  std::vector<void*> ptrs_;
+  std::vector<dds_sample_info_t> infos_;
+  std::vector<double> wall_age_max_samples_;  // per command: the oldest state it used [s]
+  bool started_ = false, stopped_ = false;
+  int64_t step_ = 0;
+  double t_sim_ = 0.0;
+  double wall_start_ = 0.0, wall_end_ = 0.0, wait_seconds_ = 0.0, next_deadline_ = 0.0;
+  int64_t ticks_ = 0, states_published_ = 0, commands_received_ = 0, late_ticks_ = 0;
+};
+
+void SimTransport::start(const Simulation& sim) {
+  n_ = sim.robot_count();
+  dt_ = sim.dt();
+  const double wait0 = wall_now();
+  pp_ = std::make_unique<Participant>(o_.connection);
+  dds_qos_t* sq = state_qos(o_.mode);
+  dds_qos_t* cq = command_qos(o_.mode);
+  dds_qos_t* tq = tick_qos();
+  state_wr_ = check_entity(dds_create_writer(pp_->handle(), pp_->state_topic(), sq, nullptr), "state writer");
+  tick_wr_ = check_entity(dds_create_writer(pp_->handle(), pp_->tick_topic(), tq, nullptr), "tick writer");
+  cmd_rd_ = check_entity(dds_create_reader(pp_->handle(), pp_->command_topic(), cq, nullptr), "command reader");
+  dds_delete_qos(sq);
+  dds_delete_qos(cq);
+  dds_delete_qos(tq);
+  ws_ = check_entity(dds_create_waitset(pp_->handle()), "waitset");
+  cond_ = check_entity(dds_create_readcondition(cmd_rd_, DDS_ANY_STATE), "read condition");
+  check(dds_waitset_attach(ws_, cond_, 0), "waitset attach");
+  buf_.resize(static_cast<size_t>(std::max(64, 4 * n_)));
+  ptrs_.resize(buf_.size());
+  infos_.resize(buf_.size());
+  for (size_t k = 0; k < buf_.size(); ++k) ptrs_[k] = &buf_[k];
+  wall_age_max_samples_.reserve(static_cast<size_t>(sim.total_steps() * n_ + 16));
+
+  robots_.assign(static_cast<size_t>(n_), RobotLink{});
+  for (const auto& g : sim.groups())
+    for (int k = 0; k < g.count; ++k) robots_[static_cast<size_t>(g.first + k)].name = g.name + "/" + std::to_string(k);
+
+  publish_tick(sim, gibbsflock_msg_PHASE_WAITING);
+  if (!o_.quiet)
+    std::cerr << "sim: waiting for " << n_ << " robot nodes on DDS domain " << o_.connection.domain << " ("
+              << to_string(o_.mode) << ")\n";
+  const double deadline = wall_now() + o_.start_timeout;
+  for (;;) {
+    drain(nullptr);
+    int ready = 0;
+    for (const auto& r : robots_) ready += r.hello ? 1 : 0;
+    dds_publication_matched_status_t pm{};
+    dds_get_publication_matched_status(state_wr_, &pm);
+    if (ready == n_ && static_cast<int>(pm.current_count) >= n_) break;
+    if (wall_now() > deadline) {
+      std::string missing;
+      for (const auto& r : robots_)
+        if (!r.hello) missing += (missing.empty() ? "" : ", ") + r.name;
+      throw RunError("waited " + std::to_string(static_cast<int>(o_.start_timeout)) + " s for the robots' nodes; none from " +
+                     (missing.empty() ? std::string("(all said hello, but their state readers did not match)") : missing) +
+                     " (start one per robot: gibbsflock node SCENE --robot GROUP/INDEX --domain " +
+                     std::to_string(o_.connection.domain) + ")");
+    }
+    dds_waitset_wait(ws_, nullptr, 0, DDS_MSECS(100));
+  }
+  if (!o_.quiet)
+    std::cerr << "sim: all " << n_ << " nodes ready after " << static_cast<int>(1000 * (wall_now() - wait0)) << " ms\n";
+  started_ = true;
+  wall_start_ = wall_now();
+  next_deadline_ = wall_start_;
+  publish_tick(sim, gibbsflock_msg_PHASE_RUNNING);
+}
+
+void SimTransport::publish_tick(const Simulation& sim, int32_t phase) {
+  gibbsflock_msg_Tick t{};
+  t.seq = sim.step_index();
+  t.stamp = sim.time();
+  t.total = sim.total_steps();
+  t.phase = phase;
+  t.mode = o_.mode == Mode::kLockstep ? gibbsflock_msg_MODE_LOCKSTEP : gibbsflock_msg_MODE_REALTIME;
+  t.rate = o_.rate;
+  t.robots = sim.robot_count();
+  check(dds_write(tick_wr_, &t), "tick write");
+  ++ticks_;
+}
+
+void SimTransport::publish_states(const Simulation& sim) {
+  const int64_t k = sim.step_index();
+  const double t = sim.time();
+  for (int i = 0; i < n_; ++i) {
+    const size_t ui = static_cast<size_t>(i);
+    gibbsflock_msg_RobotState m{};
+    m.id = i;
+    m.group = sim.robot_group()[ui];
+    m.seq = k;
+    m.stamp = t;
+    const RobotState& x = sim.states()[ui];
+    const Vec3& up = sim.u_prev()[ui];
+    for (int a = 0; a < 3; ++a) {
+      m.position[a] = x.p[a];
+      m.velocity[a] = x.v[a];
+      m.command[a] = up[a];
+    }
+    m.flags = robots_[ui].lost ? gibbsflock_msg_FLAG_LOST : 0u;
+    check(dds_write(state_wr_, &m), "state write");
+    ++states_published_;
+  }
+}
+
+void SimTransport::mark_lost(int i, int64_t step, double t, const std::string& why) {
+  RobotLink& r = robots_[static_cast<size_t>(i)];
+  if (r.lost) return;
+  r.lost = true;
+  r.lost_step = step;
+  r.lost_reason = why;
+  events_.push_back(Event{"node_lost", i, step, t, why});
+  if (!o_.quiet)
+    std::cerr << "\nsim: the node of " << r.name << " is lost at step " << step << " (t = " << t << " s): " << why
+              << "; the robot brakes and stays an obstacle\n";
+}
+
+// Takes every command waiting; keeps each robot's newest.
+void SimTransport::drain(const Simulation* sim) {
+  for (;;) {
+    const int got = dds_take(cmd_rd_, ptrs_.data(), infos_.data(), ptrs_.size(), static_cast<uint32_t>(ptrs_.size()));
+    if (got <= 0) break;
+    const int64_t now_ns = dds_time();
+    for (int s = 0; s < got; ++s) {
+      const dds_sample_info_t& info = infos_[static_cast<size_t>(s)];
+      if (!info.valid_data) {
+        if (info.instance_state != DDS_IST_ALIVE) {
+          auto it = instance_robot_.find(info.instance_handle);
+          if (it == instance_robot_.end()) continue;
+          if (started_ && !stopped_) mark_lost(it->second, step_, t_sim_, "its writer is no longer alive (process gone)");
+          else if (!started_) robots_[static_cast<size_t>(it->second)].hello = false;
+        }
+        continue;
+      }
+      const gibbsflock_msg_Command& c = buf_[static_cast<size_t>(s)];
+      if (c.id < 0 || c.id >= n_) continue;
+      instance_robot_[info.instance_handle] = c.id;
+      RobotLink& r = robots_[static_cast<size_t>(c.id)];
+      if (c.seq == -1) {
+        r.hello = true;
+        continue;
+      }
+      ++commands_received_;
+      ++r.commands;
+      const double wall = std::max(0.0, static_cast<double>(now_ns - info.source_timestamp) * 1e-9);
+      r.command_wall_sum += wall;
+      r.command_wall_max = std::max(r.command_wall_max, wall);
+      r.used += c.used;
+      r.held += c.held;
+      r.lost_states += c.lost;
+      r.dropped += c.dropped;
+      r.age_sum += c.age_sum;
+      r.age_max = std::max(r.age_max, c.age_max);
+      r.wall_age_sum += c.wall_age_sum;
+      r.wall_age_max = std::max(r.wall_age_max, c.wall_age_max);
+      r.received = c.received;
+      r.uptime = c.uptime;
+      if (c.used > 0) wall_age_max_samples_.push_back(c.wall_age_max);
+      if (c.seq <= r.seq) continue;
+      r.seq = c.seq;
+      r.u = Vec3(c.u[0], c.u[1], c.u[2]);
+      r.report.candidates = c.candidates;
+      r.report.iterations = c.iterations;
+      r.report.energy_evaluations = c.energy_evaluations;
+      r.compute_seconds = c.compute_seconds;
+    }
+    (void)sim;
+  }
+}
+
+bool SimTransport::all_answered(int64_t k) const {
+  for (const auto& r : robots_)
+    if (!r.lost && r.seq < k) return false;
+  return true;
+}
+
+void SimTransport::commands(const Simulation& sim, std::span<Vec3> u, std::span<ControlReport> report,
+                            std::span<double> compute_seconds) {
+  const int64_t k = sim.step_index();
+  step_ = k;
+  t_sim_ = sim.time();
+  const bool lockstep = o_.mode == Mode::kLockstep;
+  const double period = dt_ / o_.rate;
+  if (!lockstep) {
+    // Tick k is due at start + k period; a simulator that fell behind by more than a period starts afresh.
+    const double now = wall_now();
+    if (now > next_deadline_ + period) {
+      ++late_ticks_;
+      next_deadline_ = now;
+    }
+  }
+  if (k > 0 && k % std::max<int64_t>(1, std::llround(1.0 / dt_)) == 0) publish_tick(sim, gibbsflock_msg_PHASE_RUNNING);
+  publish_states(sim);
+  const double w0 = wall_now();
+  if (lockstep) {
+    const double deadline = w0 + o_.timeout;
+    for (;;) {
+      drain(&sim);
+      if (all_answered(k)) break;
+      const double left = deadline - wall_now();
+      if (left <= 0) break;
+      dds_waitset_wait(ws_, nullptr, 0, static_cast<dds_duration_t>(std::min(left, 0.2) * 1e9));
+    }
+  } else {
+    next_deadline_ += period;
+    for (;;) {
+      const double left = next_deadline_ - wall_now();
+      if (left <= 0) break;
+      dds_waitset_wait(ws_, nullptr, 0, static_cast<dds_duration_t>(left * 1e9));
+      drain(&sim);
+    }
+    drain(&sim);
+  }
+  wait_seconds_ += wall_now() - w0;
+
+  for (int i = 0; i < n_; ++i) {
+    const size_t ui = static_cast<size_t>(i);
+    RobotLink& r = robots_[ui];
+    const Vec3 brake = -sim.states()[ui].v / dt_;  // the plant saturates it at u_max
+    if (r.lost) {
+      u[ui] = brake;
+      ++r.braked;
+      continue;
+    }
+    if (lockstep) {
+      if (r.seq >= k) {
+        u[ui] = r.u;
+        report[ui] = r.report;
+        compute_seconds[ui] = r.compute_seconds;
+        r.consecutive_timeouts = 0;
+        ++r.applied;
+      } else {
+        u[ui] = brake;
+        ++r.braked;
+        ++r.timeouts;
+        ++r.consecutive_timeouts;
+        if (events_.size() < 1000)
+          events_.push_back(Event{"timeout", i, k, sim.time(), "no command within " + std::to_string(o_.timeout) + " s: braked"});
+        if (!o_.quiet) std::cerr << "\nsim: no command from " << r.name << " for step " << k << " within the timeout; it brakes\n";
+        if (r.consecutive_timeouts >= o_.lost_after)
+          mark_lost(i, k, sim.time(), "no command for " + std::to_string(r.consecutive_timeouts) + " ticks in a row");
+      }
+    } else {
+      const bool fresh_enough = r.seq >= 0 && static_cast<double>(k - r.seq) * dt_ <= o_.hold + 1e-9;
+      if (fresh_enough) {
+        u[ui] = r.u;
+        const int64_t age = k - r.seq;
+        r.command_age_sum += static_cast<double>(age);
+        r.command_age_max = std::max(r.command_age_max, age);
+        ++r.applied;
+        if (r.seq != r.applied_seq) {
+          report[ui] = r.report;
+          compute_seconds[ui] = r.compute_seconds;
+          r.applied_seq = r.seq;
+        }
+      } else {
+        u[ui] = brake;
+        ++r.braked;
+        ++r.stale;
+      }
+    }
+  }
+}
+
+void SimTransport::stop(const Simulation& sim) {
+  if (stopped_ || !pp_) return;
+  stopped_ = true;
+  wall_end_ = wall_now();
+  publish_tick(sim, gibbsflock_msg_PHASE_DONE);
+  dds_wait_for_acks(tick_wr_, DDS_SECS(2));
+}
+
+nlohmann::json stats(double sum, double max, double count, double scale = 1.0) {
+  return {{"mean", count > 0 ? scale * sum / count : 0.0}, {"max", scale * max}};
+}
+
+std::string SimTransport::stats_json() const {
+  using nlohmann::json;
+  const double wall = std::max(1e-9, (stopped_ ? wall_end_ : wall_now()) - wall_start_);
+  json j;
+  j["name"] = "dds";
+  j["mode"] = to_string(o_.mode);
+  j["domain"] = o_.connection.domain;
+  if (o_.mode == Mode::kRealtime) {
+    j["rate"] = o_.rate;
+    j["hold"] = o_.hold;
+    j["late_ticks"] = late_ticks_;
+  } else {
+    j["timeout"] = o_.timeout;
+  }
+  j["robots"] = n_;
+  j["wall_seconds"] = wall;
+  j["wait_per_step"] = step_ > 0 ? wait_seconds_ / static_cast<double>(step_ + 1) : 0.0;
+  j["ticks_published"] = ticks_;
+  j["states_published"] = states_published_;
+  j["state_publish_rate_hz"] = static_cast<double>(states_published_) / wall;
+  j["commands_received"] = commands_received_;
+  j["command_rate_hz"] = static_cast<double>(commands_received_) / wall;
+  int64_t timeouts = 0, braked = 0, stale = 0, used = 0, held = 0, lost_states = 0, dropped = 0, received = 0, commands = 0;
+  double age_sum = 0, age_max = 0, wall_sum = 0, wall_max = 0, node_rate_sum = 0, cmd_age_sum = 0, cmd_wall_sum = 0,
+         cmd_wall_max = 0;
+  int64_t cmd_age_max = 0, applied = 0, lost_nodes = 0, rate_nodes = 0;
+  json per = json::array();
+  for (const auto& r : robots_) {
+    json e;
+    e["robot"] = r.name;
+    e["commands"] = r.commands;
+    e["braked_steps"] = r.braked;
+    if (o_.mode == Mode::kLockstep) e["timeouts"] = r.timeouts;
+    else {
+      e["stale_steps"] = r.stale;
+      e["command_age_ticks"] = stats(r.command_age_sum, static_cast<double>(r.command_age_max), static_cast<double>(r.applied));
+    }
+    e["command_latency_ms"] = stats(r.command_wall_sum, r.command_wall_max, static_cast<double>(r.commands), 1e3);
+    e["lost"] = r.lost ? json{{"step", r.lost_step}, {"t", static_cast<double>(r.lost_step) * dt_}, {"reason", r.lost_reason}}
+                       : json(nullptr);
+    const double rate = r.uptime > 0 ? static_cast<double>(r.received) / r.uptime : 0.0;
+    e["node"] = {{"states_received", r.received},
+                 {"state_rate_hz", rate},
+                 {"states_used", r.used},
+                 {"states_held", r.held},
+                 {"states_lost", r.lost_states},
+                 {"robots_dropped", r.dropped},
+                 {"state_age_ticks", stats(r.age_sum, r.age_max, static_cast<double>(r.used))},
+                 {"state_age_ms", stats(r.wall_age_sum, r.wall_age_max, static_cast<double>(r.used), 1e3)}};
+    per.push_back(e);
+    timeouts += r.timeouts;
+    braked += r.braked;
+    stale += r.stale;
+    used += r.used;
+    held += r.held;
+    lost_states += r.lost_states;
+    dropped += r.dropped;
+    received += r.received;
+    commands += r.commands;
+    age_sum += r.age_sum;
+    age_max = std::max(age_max, r.age_max);
+    wall_sum += r.wall_age_sum;
+    wall_max = std::max(wall_max, r.wall_age_max);
+    cmd_age_sum += r.command_age_sum;
+    cmd_age_max = std::max(cmd_age_max, r.command_age_max);
+    cmd_wall_sum += r.command_wall_sum;
+    cmd_wall_max = std::max(cmd_wall_max, r.command_wall_max);
+    applied += r.applied;
+    lost_nodes += r.lost ? 1 : 0;
+    if (r.uptime > 0) {
+      node_rate_sum += rate;
+      ++rate_nodes;
+    }
+  }
+  j["braked_robot_steps"] = braked;
+  if (o_.mode == Mode::kLockstep) j["timeouts"] = timeouts;
+  else {
+    j["stale_robot_steps"] = stale;
+    j["command_age_ticks"] = stats(cmd_age_sum, static_cast<double>(cmd_age_max), static_cast<double>(applied));
+  }
+  j["command_latency_ms"] = stats(cmd_wall_sum, cmd_wall_max, static_cast<double>(commands), 1e3);
+  j["lost_nodes"] = lost_nodes;
+  j["node_state_rate_hz"] = rate_nodes > 0 ? node_rate_sum / static_cast<double>(rate_nodes) : 0.0;
+  j["states_received_by_nodes"] = received;
+  j["states_used"] = used;
+  j["states_held"] = held;
+  j["states_lost"] = lost_states;
+  // Of the other robots' states received (every node also receives its own robot's).
+  const double others = static_cast<double>(received) * (n_ > 1 ? static_cast<double>(n_ - 1) / n_ : 0.0);
+  j["loss_rate"] = others > 0 ? static_cast<double>(lost_states) / others : 0.0;
+  j["robots_dropped"] = dropped;
+  j["state_age_ticks"] = stats(age_sum, age_max, static_cast<double>(used));
+  json wa = stats(wall_sum, wall_max, static_cast<double>(used), 1e3);
+  if (!wall_age_max_samples_.empty()) {
+    std::vector<double> v = wall_age_max_samples_;
+    const size_t q = static_cast<size_t>(0.95 * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(q), v.end());
+    wa["p95_of_oldest_per_command"] = 1e3 * v[q];
+  }
+  j["state_age_ms"] = wa;
+  json ev = json::array();
+  for (const auto& e : events_)
+    ev.push_back({{"kind", e.kind}, {"robot", robots_[static_cast<size_t>(e.robot)].name}, {"step", e.step}, {"t", e.t},
+                  {"detail", e.detail}});
+  j["events"] = ev;
+  j["per_robot"] = per;
+  return j.dump();
+}
+
+}  // namespace
+
+std::unique_ptr<CommandTransport> make_sim_transport(const SimOptions& options) {
+  if (!(options.rate > 0) || !std::isfinite(options.rate))
+    throw ConfigError(SourceLoc{"--rate", 0, 0}, "", "the rate must be a positive number");
+  if (!(options.timeout > 0)) throw ConfigError(SourceLoc{"--timeout", 0, 0}, "", "the timeout must be positive");
+  check_connection(options.connection);
+  return std::make_unique<SimTransport>(options);
+}
+
+}  // namespace gibbsflock::dds

@@ -1,0 +1,63 @@
+// One robot's controller on its own, as a robot's process runs it: it builds
+// the scene's static world, its group's reference and its own controller, and
+// computes its control from the states it heard, with the simulator's own
+// perception code (perception.hpp). Given the true states it returns exactly
+// the in-process command, bit for bit. Transport-independent: framework/dds
+// feeds it from Cyclone DDS.
+#pragma once
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "gibbsflock/perception.hpp"
+#include "gibbsflock/registry.hpp"
+#include "gibbsflock/scene.hpp"
+#include "gibbsflock/simulator.hpp"
+
+namespace gibbsflock {
+
+// What a robot heard of every robot (index = robot id), its own entry included.
+struct HeardStates {
+  std::span<const RobotState> states;
+  std::span<const Vec3> u_prev;       // each robot's last applied control
+  std::span<const int> group;         // group index; negative: an obstacle to every robot (e.g. a robot whose node is lost)
+  std::span<const uint8_t> known;     // 0: nothing heard (or too old): not perceived
+  std::span<const double> age;        // age of each state [s] (empty: all 0)
+};
+
+// Parses "GROUP/INDEX" (e.g. purple/2) into a robot index of the scene; throws
+// ConfigError naming the groups and their sizes.
+int parse_robot(const std::string& text, const std::vector<GroupRuntime>& groups);
+
+class RobotNode {
+ public:
+  RobotNode(const LoadedScene& scene, const Registry& registry, int robot);
+  ~RobotNode();
+
+  int robot() const { return robot_; }
+  int group() const { return world_->robot_group()[static_cast<size_t>(robot_)]; }
+  const GroupRuntime& group_runtime() const { return world_->groups()[static_cast<size_t>(group())]; }
+  int robot_count() const { return world_->robot_count(); }
+  double dt() const { return world_->dt(); }
+  int64_t total_steps() const { return world_->total_steps(); }
+  const Limits& limits() const { return world_->limits(); }
+  // The scene as this node built it (groups, start states, world): not stepped.
+  const Simulation& scene() const { return *world_; }
+
+  // The robot's control at `step` (t = step dt) from what it heard. The robot's
+  // own entry must be known. Throws RunError if the controller throws.
+  Vec3 compute(int64_t step, const HeardStates& heard, ControlReport& report);
+
+ private:
+  void perceive(const PerceptionInput& in, const HeardStates& heard, int i, std::vector<int>& nb,
+                std::vector<BetaPoint>& beta) const;
+  int robot_;
+  std::unique_ptr<Simulation> world_;
+  std::vector<BetaPoint> moving_;
+  std::vector<int> neighbours_, scratch_;
+  std::vector<std::vector<BetaPoint>> beta_;  // [0]: the robot's own, then one per neighbour
+  std::vector<Agent> clique_;
+};
+
+}  // namespace gibbsflock

@@ -1,0 +1,50 @@
+// Bad input to sim, node and launch: a clear message and the CLI's exit codes
+// (2 invalid input, 4 a fault during the run).
+#include "dds_test.hpp"
+
+using namespace gibbsflock::testing;
+using namespace gibbsflock::testing::dds;
+
+namespace {
+void expect_error(const std::string& args, int code, const std::string& message) {
+  std::string out;
+  EXPECT_EQ(run_cli(args, &out), code) << args << "\n" << out;
+  EXPECT_NE(out.find(message), std::string::npos) << args << "\n" << out;
+}
+}  // namespace
+
+TEST(DdsCli, BadInputIsRefusedClearly) {
+  const std::string d = kDoors + " --set time.duration=1";
+  expect_error("node " + d + " --robot purple/4 --domain 150", 2, "group purple has robots 0-3, not '4'");
+  expect_error("node " + d + " --robot green/0 --domain 150", 2, "no group named 'green'; robots: purple (0-3), orange (0-3)");
+  expect_error("node " + d + " --robot purple --domain 150", 2, "expected GROUP/INDEX");
+  expect_error("node " + d + " --domain 150", 2, "--robot is required");
+  expect_error("launch " + d + " --transport zmq", 2, "--transport zmq: expected inproc or dds");
+  expect_error("sim " + d + " --transport zmq", 2, "expected inproc or dds");
+  expect_error("launch " + d + " --mode realtime", 2, "--mode: goes with --transport dds");
+  expect_error("launch " + d + " --transport dds --mode fast", 2, "expected lockstep or realtime");
+  expect_error("launch " + d + " --transport dds --domain 300", 2, "a DDS domain id is 0-232");
+  expect_error("launch " + d + " --transport dds --dds-config /no/such.xml", 2, "--dds-config /no/such.xml: no such file");
+  expect_error("launch " + d + " --transport dds --loss 1", 2, "the loss must be in [0, 1)");
+  expect_error("launch " + d + " --transport dds --rate 0", 2, "the rate must be a positive number");
+  expect_error("launch " + d + " --transport dds --kill purple/9@2", 2, "group purple has robots 0-3");
+  expect_error("launch " + d + " --transport dds --kill purple/1", 2, "expected GROUP/INDEX@T");
+  // Imperfect sensing is not carried over DDS: refused rather than ignored.
+  for (const char* cmd : {"launch", "sim"})
+    expect_error(std::string(cmd) + " " + kSrc + "/scenarios/doors_noisy.yaml --transport dds --domain 150", 2,
+                 "the distributed mode supports exact sensing only");
+  expect_error("node " + kSrc + "/scenarios/doors_noisy.yaml --robot purple/0 --domain 150", 2,
+               "the distributed mode supports exact sensing only");
+}
+
+TEST(DdsCli, MissingPeersAreAFaultWithTheirNames) {
+  // A simulator without nodes, and a node without a simulator, give up after their start timeout.
+  const std::string dir = temp_dir("no_nodes");
+  expect_error("sim " + kDoors + " --set time.duration=1 --transport dds --domain 151 --dds-config " + kLoopback +
+                   " --start-timeout 1 --quiet --force --out " + dir,
+               4, "none from purple/0, purple/1, purple/2, purple/3, orange/0");
+  EXPECT_NE(read(dir + "/status.json").find("failed"), std::string::npos);
+  expect_error("node " + kDoors + " --set time.duration=1 --robot orange/2 --domain 152 --dds-config " + kLoopback +
+                   " --start-timeout 1",
+               4, "node orange/2: no simulator on DDS domain 152");
+}
