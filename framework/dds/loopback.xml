@@ -19,5 +19,10 @@
         <Peer Address="127.0.0.1"/>
       </Peers>
     </Discovery>
+    <Internal>
+      <!-- A deleted writer waits this long for acknowledgements (default 1 s): a
+           killed node never acknowledges, so keep the simulator's exit short. -->
+      <WriterLingerDuration>200 ms</WriterLingerDuration>
+    </Internal>
   </Domain>
 </CycloneDDS>

@@ -18,6 +18,7 @@ struct RobotLink {
   std::string name;  // GROUP/INDEX
   bool hello = false;
   bool lost = false;
+  bool gone = false;  // its command writer is gone
   int64_t lost_step = -1;
   std::string lost_reason;
   int consecutive_timeouts = 0;
@@ -200,6 +201,7 @@ void SimTransport::drain(const Simulation* sim) {
         if (info.instance_state != DDS_IST_ALIVE) {
           auto it = instance_robot_.find(info.instance_handle);
           if (it == instance_robot_.end()) continue;
+          robots_[static_cast<size_t>(it->second)].gone = true;
           if (started_ && !stopped_) mark_lost(it->second, step_, t_sim_, "its writer is no longer alive (process gone)");
           else if (!started_) robots_[static_cast<size_t>(it->second)].hello = false;
         }
@@ -340,7 +342,16 @@ void SimTransport::stop(const Simulation& sim) {
   stopped_ = true;
   wall_end_ = wall_now();
   publish_tick(sim, gibbsflock_msg_PHASE_DONE);
-  dds_wait_for_acks(tick_wr_, DDS_SECS(2));
+  // The nodes exit on it: wait until every live node's writer is gone (so it was delivered), at most 2 s.
+  // (Not dds_wait_for_acks: a killed node's reader stays matched until its participant's lease ends.)
+  const double deadline = wall_now() + 2.0;
+  for (;;) {
+    drain(&sim);
+    bool all_gone = true;
+    for (const auto& r : robots_) all_gone = all_gone && (r.lost || r.gone);
+    if (all_gone || wall_now() > deadline) break;
+    dds_waitset_wait(ws_, nullptr, 0, DDS_MSECS(50));
+  }
 }
 
 nlohmann::json stats(double sum, double max, double count, double scale = 1.0) {
