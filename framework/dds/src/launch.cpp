@@ -117,10 +117,32 @@ int launch(const LaunchOptions& o) {
   }
   if (!o.quiet) std::cerr << "launch: simulator (pid " << g_children[0] << ") and " << n << " nodes on DDS domain " << c.domain << "\n";
 
+  // Wait for the simulator; a node that ends on its own meanwhile is reported at once (the run goes on without it).
   int sim_status = 0;
-  while (waitpid(g_children[0], &sim_status, 0) < 0 && errno == EINTR) {
+  std::vector<int> status(static_cast<size_t>(n), 0);
+  int remaining = n;
+  auto reap_nodes = [&](bool report) {
+    for (int i = 0; i < n; ++i) {
+      pid_t& p = g_children[static_cast<size_t>(i + 1)];
+      if (p <= 0) continue;
+      int st = 0;
+      if (waitpid(p, &st, WNOHANG) != p) continue;
+      status[static_cast<size_t>(i)] = st;
+      p = 0;
+      --remaining;
+      const bool planned = kill_at[static_cast<size_t>(i)] >= 0 && WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL;
+      if (report && !planned && !(WIFEXITED(st) && WEXITSTATUS(st) == 0))
+        std::cerr << "launch: warning: node " << o.robots[static_cast<size_t>(i)] << " ended early with " << describe_status(st)
+                  << "; the simulator will brake its robot (or time out at the start)\n";
+    }
+  };
+  for (;;) {
+    const pid_t r = waitpid(g_children[0], &sim_status, WNOHANG);
+    if (r == g_children[0]) break;
+    if (r < 0 && errno != EINTR) break;
+    reap_nodes(true);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  const pid_t sim_pid = g_children[0];
   g_children[0] = 0;
   const bool sim_ok = WIFEXITED(sim_status) && WEXITSTATUS(sim_status) == 0;
 
@@ -129,19 +151,10 @@ int launch(const LaunchOptions& o) {
     for (size_t k = 1; k < g_children.size(); ++k)
       if (g_children[k] > 0) kill(g_children[k], SIGTERM);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
-  int remaining = n;
-  std::vector<int> status(static_cast<size_t>(n), 0);
+  std::vector<uint8_t> early(static_cast<size_t>(n), 0);
+  for (int i = 0; i < n; ++i) early[static_cast<size_t>(i)] = g_children[static_cast<size_t>(i + 1)] == 0;
   while (remaining > 0) {
-    for (int i = 0; i < n; ++i) {
-      pid_t& p = g_children[static_cast<size_t>(i + 1)];
-      if (p <= 0) continue;
-      int st = 0;
-      if (waitpid(p, &st, WNOHANG) == p) {
-        status[static_cast<size_t>(i)] = st;
-        p = 0;
-        --remaining;
-      }
-    }
+    reap_nodes(false);
     if (remaining == 0) break;
     if (std::chrono::steady_clock::now() > deadline) {
       for (int i = 0; i < n; ++i) {
@@ -162,11 +175,10 @@ int launch(const LaunchOptions& o) {
     const bool planned = kill_at[static_cast<size_t>(i)] >= 0 && WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL;
     if (planned) {
       if (!o.quiet) std::cerr << "launch: node " << o.robots[static_cast<size_t>(i)] << " was killed as asked (--kill)\n";
-    } else if (sim_ok && !(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
+    } else if (sim_ok && !early[static_cast<size_t>(i)] && !(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
       std::cerr << "launch: warning: node " << o.robots[static_cast<size_t>(i)] << " ended with " << describe_status(st) << "\n";
     }
   }
-  (void)sim_pid;
   if (g_signal) return 128 + g_signal;
   if (WIFEXITED(sim_status)) return WEXITSTATUS(sim_status);
   std::cerr << "launch: the simulator ended with " << describe_status(sim_status) << "\n";
