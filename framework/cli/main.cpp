@@ -243,7 +243,7 @@ void require_dds_build(const std::string& command) {
 #endif
 }
 
-void require_exact_sensing(const LoadedScene& scene) {
+[[maybe_unused]] void require_exact_sensing(const LoadedScene& scene) {
   const Params& s = scene.params.get_section("sensing");
   if (!SensingOptions::from(s, scene.params.get_section("time").get_double("dt")).exact())
     throw ConfigError(s.loc, "sensing",
@@ -252,7 +252,7 @@ void require_exact_sensing(const LoadedScene& scene) {
 }
 
 // The scene's groups (names, first robot, count) without building anything.
-std::vector<GroupRuntime> group_list(const LoadedScene& scene) {
+[[maybe_unused]] std::vector<GroupRuntime> group_list(const LoadedScene& scene) {
   std::vector<GroupRuntime> out;
   int first = 0;
   for (const auto& g : scene.params.get_records("groups")) {
@@ -271,7 +271,7 @@ std::string default_out(const SceneArgs& a, const LoadedScene& scene, const std:
          std::to_string(scene.params.get_int("seed")) + suffix;
 }
 
-void print_transport(const std::string& metrics) {
+[[maybe_unused]] void print_transport(const std::string& metrics) {
   const auto j = nlohmann::json::parse(metrics);
   if (!j.contains("transport")) return;
   const auto& t = j["transport"];

@@ -60,7 +60,7 @@ class SimTransport final : public CommandTransport {
  private:
   void publish_tick(const Simulation& sim, int32_t phase);
   void publish_states(const Simulation& sim);
-  void drain(const Simulation* sim);
+  void drain();
   void mark_lost(int i, int64_t step, double t, const std::string& why);
   bool all_answered(int64_t k) const;
 
@@ -116,7 +116,7 @@ void SimTransport::start(const Simulation& sim) {
               << to_string(o_.mode) << ")\n";
   const double deadline = wall_now() + o_.start_timeout;
   for (;;) {
-    drain(nullptr);
+    drain();
     int ready = 0;
     for (const auto& r : robots_) ready += r.hello ? 1 : 0;
     dds_publication_matched_status_t pm{};
@@ -190,7 +190,7 @@ void SimTransport::mark_lost(int i, int64_t step, double t, const std::string& w
 }
 
 // Takes every command waiting; keeps each robot's newest.
-void SimTransport::drain(const Simulation* sim) {
+void SimTransport::drain() {
   for (;;) {
     const int got = dds_take(cmd_rd_, ptrs_.data(), infos_.data(), ptrs_.size(), static_cast<uint32_t>(ptrs_.size()));
     if (got <= 0) break;
@@ -239,7 +239,6 @@ void SimTransport::drain(const Simulation* sim) {
       r.report.energy_evaluations = c.energy_evaluations;
       r.compute_seconds = c.compute_seconds;
     }
-    (void)sim;
   }
 }
 
@@ -270,7 +269,7 @@ void SimTransport::commands(const Simulation& sim, std::span<Vec3> u, std::span<
   if (lockstep) {
     const double deadline = w0 + o_.timeout;
     for (;;) {
-      drain(&sim);
+      drain();
       if (all_answered(k)) break;
       const double left = deadline - wall_now();
       if (left <= 0) break;
@@ -282,9 +281,9 @@ void SimTransport::commands(const Simulation& sim, std::span<Vec3> u, std::span<
       const double left = next_deadline_ - wall_now();
       if (left <= 0) break;
       dds_waitset_wait(ws_, nullptr, 0, static_cast<dds_duration_t>(left * 1e9));
-      drain(&sim);
+      drain();
     }
-    drain(&sim);
+    drain();
   }
   wait_seconds_ += wall_now() - w0;
 
@@ -346,7 +345,7 @@ void SimTransport::stop(const Simulation& sim) {
   // (Not dds_wait_for_acks: a killed node's reader stays matched until its participant's lease ends.)
   const double deadline = wall_now() + 2.0;
   for (;;) {
-    drain(&sim);
+    drain();
     bool all_gone = true;
     for (const auto& r : robots_) all_gone = all_gone && (r.lost || r.gone);
     if (all_gone || wall_now() > deadline) break;
