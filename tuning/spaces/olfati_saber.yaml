@@ -9,5 +9,5 @@ parameters:
   - {path: groups.*.controller.c2_beta, lower: 0.1, upper: 10, scale: log}
   - {path: groups.*.controller.c1_gamma, lower: 0.05, upper: 2, scale: log}
   - {path: groups.*.controller.c2_gamma, lower: 0.1, upper: 5, scale: log}
-  - {path: groups.*.controller.d_beta, lower: 0.25, upper: 0.46}
+  - {path: groups.*.controller.d_beta, lower: 0.15, upper: 0.46}   # > r_c = 0.12, the static rule
   - {path: groups.*.controller.h, lower: 0.05, upper: 0.95}  # declared (0, 1), open: explicit bounds needed
