@@ -3,6 +3,7 @@
 // Exit codes: 0 done; 2 invalid input (scene, preset, option); 3 a plugin
 // library could not be loaded; 4 a fault during the run (the result folder is
 // marked failed); 5 the output folder cannot be used.
+#include <limits>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -50,7 +51,23 @@ void add_scene_args(CLI::App* cmd, SceneArgs& a, bool required = true) {
   cmd->add_option("--controller", a.controller, "controller preset for every group (e.g. grf_heuristic)");
   cmd->add_option("--set", a.sets, "override PATH=VALUE (e.g. groups.*.controller.sampler.k_u=0.3); repeatable")
       ->take_all();
-  cmd->add_option("--seed", a.seed, "seed (overrides the scene's)")->check(CLI::NonNegativeNumber);
+  // Read as text: CLI11 would clamp a number above int64's range instead of refusing it.
+  cmd->add_option_function<std::string>(
+         "--seed",
+         [&a](const std::string& text) {
+           std::vector<uint64_t> one;
+           try {
+             one = parse_seeds(text);
+           } catch (const ConfigError& e) {
+             throw CLI::ValidationError("--seed", e.bare_message());
+           }
+           if (one.size() != 1 || text.find_first_not_of("0123456789") != std::string::npos)
+             throw CLI::ValidationError("--seed", "expected one seed, a whole number from 0 to " +
+                                                      std::to_string(std::numeric_limits<int64_t>::max()));
+           a.seed = static_cast<int64_t>(one[0]);
+         },
+         "seed (overrides the scene's)")
+      ->type_name("SEED");
 }
 
 SceneOptions scene_options(const SceneArgs& a) {

@@ -24,8 +24,9 @@ std::vector<uint64_t> parse_seeds(const std::string& text) {
       throw ConfigError(where, "", "expected seeds like 1-10 or 1,3,5; '" + s + "' is not a number");
     uint64_t v = 0;
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || end != s.data() + s.size())
-      throw ConfigError(where, "", "seed '" + s + "' is too large (at most " + std::to_string(UINT64_MAX) + ")");
+    // Seeds are the scene's `seed`, an int64.
+    if (ec != std::errc() || end != s.data() + s.size() || v > static_cast<uint64_t>(INT64_MAX))
+      throw ConfigError(where, "", "seed '" + s + "' is too large (at most " + std::to_string(INT64_MAX) + ")");
     return v;
   };
   while (std::getline(ss, part, ',')) {

@@ -50,9 +50,17 @@ SourceLoc loc_of(const YAML::Mark& m, const std::string& file) {
   return l;
 }
 
-ConfigNode convert(const YAML::Node& n, const std::string& file, const std::string& path) {
+// A scene has thousands of nodes at most; aliases can multiply a few lines
+// into billions (a "YAML bomb"), so the expansion is counted and capped.
+constexpr size_t kMaxNodes = 1'000'000;
+
+ConfigNode convert(const YAML::Node& n, const std::string& file, const std::string& path, size_t& budget) {
   ConfigNode out;
   out.loc = loc_of(n.Mark(), file);
+  if (budget == 0)
+    throw ConfigError(out.loc, path, "the document expands to more than " + std::to_string(kMaxNodes) +
+                                         " nodes (aliases repeated too often?)");
+  --budget;
   switch (n.Type()) {
     case YAML::NodeType::Null:
     case YAML::NodeType::Undefined:
@@ -66,7 +74,7 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const std::stri
     case YAML::NodeType::Sequence: {
       out.kind = ConfigNode::Kind::Sequence;
       size_t k = 0;
-      for (const auto& item : n) out.items.push_back(convert(item, file, path + "[" + std::to_string(k++) + "]"));
+      for (const auto& item : n) out.items.push_back(convert(item, file, path + "[" + std::to_string(k++) + "]", budget));
       break;
     }
     case YAML::NodeType::Map:
@@ -76,7 +84,7 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const std::stri
         if (!kv.first.IsScalar()) throw ConfigError(kl, path, "a mapping key must be a plain name");
         const std::string key = kv.first.Scalar();
         if (out.get(key)) throw ConfigError(kl, path.empty() ? key : path + "." + key, "duplicate key '" + key + "'");
-        out.entries.push_back(ConfigEntry{key, convert(kv.second, file, path.empty() ? key : path + "." + key)});
+        out.entries.push_back(ConfigEntry{key, convert(kv.second, file, path.empty() ? key : path + "." + key, budget)});
         out.key_locs.push_back(kl);
       }
       break;
@@ -87,7 +95,8 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const std::stri
 ConfigNode parse(const std::string& text, const std::string& origin) {
   try {
     YAML::Node root = YAML::Load(text);
-    return convert(root, origin, "");
+    size_t budget = kMaxNodes;
+    return convert(root, origin, "", budget);
   } catch (const YAML::ParserException& e) {
     SourceLoc l = loc_of(e.mark, origin);
     throw ConfigError(l, "", "YAML syntax error: " + e.msg);

@@ -142,7 +142,10 @@ std::string Simulation::metrics_json(double wall_seconds) const {
     se["states_dropped"] = st.dropped;
     se["loss_rate"] = st.heard + st.lost > 0 ? static_cast<double>(st.lost) / static_cast<double>(st.heard + st.lost) : 0.0;
     se["mean_age"] = used > 0 ? st.sum_age / static_cast<double>(used) : 0.0;
-    se["max_age"] = st.max_age;
+    se["max_age"] = sensing_.max_age;
+    se["extrapolate"] = sensing_.extrapolate;
+    se["obstacle_noise"] = sensing_.obstacle_noise;
+    se["max_age_seen"] = st.max_age;
     j["sensing"] = se;
   }
   json tm;

@@ -53,6 +53,19 @@ bool writable_by_others(const std::string& path) {
   if (stat(path.c_str(), &st) != 0) return false;
   return (st.st_mode & S_IWOTH) != 0;
 }
+
+// The first of the file and its folders (after resolving symlinks) that other
+// users could change: writable by others, and for a folder without the sticky
+// bit (which stops others from replacing entries they do not own, as in /tmp).
+std::string tamperable(const fs::path& real) {
+  if (writable_by_others(real.string())) return real.string();
+  for (fs::path dir = real.parent_path(); !dir.empty(); dir = dir.parent_path()) {
+    struct stat st {};
+    if (stat(dir.c_str(), &st) == 0 && (st.st_mode & S_IWOTH) != 0 && (st.st_mode & S_ISVTX) == 0) return dir.string();
+    if (dir == dir.root_path()) break;
+  }
+  return {};
+}
 }  // namespace
 
 void Registry::load_directories(const std::vector<std::string>& dirs) {
@@ -84,8 +97,17 @@ void Registry::load_library(const std::string& path) {
   const std::string name = fs::path(path).filename().string();
   if (auto it = loaded_files_.find(name); it != loaded_files_.end() && it->second == path) return;  // already loaded
   if (!fs::exists(path)) throw PluginLoadError("plugin library not found: " + path);
-  if (writable_by_others(path) || writable_by_others(fs::path(path).parent_path().string()))
-    throw PluginLoadError("refusing plugin library " + path + ": it or its folder is writable by other users");
+  std::error_code rec;
+  const fs::path real = fs::canonical(path, rec);
+  if (rec) throw PluginLoadError("cannot resolve plugin library " + path + ": " + rec.message());
+  const std::string real_name = real.filename().string();
+  if (real_name.rfind("libgibbsflock_", 0) != 0 || real.extension() != ".so")
+    throw PluginLoadError("refusing plugin library " + path + ": it resolves to " + real.string() +
+                          ", which is not named libgibbsflock_*.so");
+  if (const std::string weak = tamperable(real); !weak.empty())
+    throw PluginLoadError("refusing plugin library " + path + ": " + weak +
+                          (weak == real.string() ? " is" : " (a folder on its path) is") +
+                          " writable by other users");
   dlerror();
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
   if (!handle) {

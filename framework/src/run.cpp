@@ -55,41 +55,57 @@ void prepare_output_dir(const std::string& dir, bool force) {
   if (access(dir.c_str(), W_OK) != 0) throw OutputError("output folder " + dir + " is not writable");
 }
 
+void check_output_dir(const std::string& dir, bool force) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return;
+  if (!fs::is_directory(dir, ec)) throw OutputError("output path " + dir + " exists and is not a folder");
+  if (!force && !fs::is_empty(dir, ec))
+    throw OutputError("result folder " + dir + " already exists; pass --force to replace it");
+}
+
 RunResult run_scene(const LoadedScene& scene, const Registry& registry, const RunOptions& options) {
   using nlohmann::json;
+  // An existing result folder is refused before anything is built; the
+  // simulation (plugins, planners, start checks) is built before the folder is
+  // touched, so a configuration error leaves no folder behind.
+  check_output_dir(options.out_dir, options.force);
+  std::unique_ptr<Simulation> sim =
+      std::make_unique<Simulation>(scene, registry, SimulationOptions{options.threads, options.transport, -1});
   prepare_output_dir(options.out_dir, options.force);
   const fs::path out(options.out_dir);
   write_file_atomic((out / "status.json").string(), json{{"status", "running"}}.dump() + "\n");
-  write_file_atomic((out / "config.yaml").string(), effective_config_yaml(scene));
 
   auto fail = [&](const std::string& what) {
-    write_file_atomic((out / "status.json").string(), json{{"status", "failed"}, {"error", what}}.dump(2) + "\n");
-    write_file_atomic((out / "FAILED").string(), what + "\n");
+    try {
+      write_file_atomic((out / "status.json").string(), json{{"status", "failed"}, {"error", what}}.dump(2) + "\n");
+      write_file_atomic((out / "FAILED").string(), what + "\n");
+    } catch (...) {
+    }
   };
 
-  std::unique_ptr<Simulation> sim;
+  const int64_t record_every = scene.params.get_section("output").get_int("record_every");
+  const std::string partial = (out / "trajectory.csv.partial").string();
+  std::unique_ptr<TrajectoryWriter> writer_owner;
   try {
-    sim = std::make_unique<Simulation>(scene, registry, SimulationOptions{options.threads, options.transport, -1});
+    write_file_atomic((out / "config.yaml").string(), effective_config_yaml(scene));
+    write_file_atomic((out / "scene.json").string(), sim->scene_geometry_json());
+    for (const auto& g : sim->groups()) {
+      std::string csv = "t,px,py,pz,vx,vy,vz\n";
+      const double t_end = static_cast<double>(sim->total_steps()) * sim->dt();
+      for (const auto& [t, s] : g.reference->tabulate(sim->dt(), t_end)) {
+        csv += format_double(t);
+        for (const Vec3* v : {&s.p, &s.v})
+          for (int a = 0; a < 3; ++a) csv += "," + format_double((*v)[a]);
+        csv += "\n";
+      }
+      write_file_atomic((out / ("reference_" + g.name + ".csv")).string(), csv);
+    }
+    writer_owner = std::make_unique<TrajectoryWriter>(partial);
   } catch (const std::exception& e) {
     fail(e.what());
     throw;
   }
-  write_file_atomic((out / "scene.json").string(), sim->scene_geometry_json());
-  for (const auto& g : sim->groups()) {
-    std::string csv = "t,px,py,pz,vx,vy,vz\n";
-    const double t_end = static_cast<double>(sim->total_steps()) * sim->dt();
-    for (const auto& [t, s] : g.reference->tabulate(sim->dt(), t_end)) {
-      csv += format_double(t);
-      for (const Vec3* v : {&s.p, &s.v})
-        for (int a = 0; a < 3; ++a) csv += "," + format_double((*v)[a]);
-      csv += "\n";
-    }
-    write_file_atomic((out / ("reference_" + g.name + ".csv")).string(), csv);
-  }
-
-  const int64_t record_every = scene.params.get_section("output").get_int("record_every");
-  const std::string partial = (out / "trajectory.csv.partial").string();
-  TrajectoryWriter writer(partial);
+  TrajectoryWriter& writer = *writer_owner;
   std::vector<RobotState> before;
   auto t0 = std::chrono::steady_clock::now();
   try {

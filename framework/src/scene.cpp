@@ -1,6 +1,7 @@
 #include "gibbsflock/scene.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <iostream>
 #include <filesystem>
@@ -170,13 +171,40 @@ bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
 }
 
+// Names become parts of file and folder names and CSV fields: keep them plain.
+bool plain_name(const std::string& n) {
+  if (n.empty() || n.size() > 100 || n[0] == '.' || n[0] == '-') return false;
+  return std::all_of(n.begin(), n.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'; });
+}
+
+// Robots in one scene, all groups together: beyond this a run would not fit a machine.
+constexpr int64_t kMaxRobots = 100000;
+// Robot states kept for the sensing delay, all robots together.
+constexpr int64_t kMaxDelayHistory = 20'000'000;
+
 void check_scene(const Params& s) {
+  if (!plain_name(s.get_string("name")))
+    s.fail("name", "a scene name may use letters, digits, '_', '-' and '.' (not first), at most 100 characters: it "
+                   "names the result folder");
   const Params& arena = s.get_section("arena");
   const Vec3 lo = arena.get_vec3("min"), hi = arena.get_vec3("max");
   if (!((hi.array() > lo.array()).all())) arena.fail("max", "arena max must exceed min on every axis");
   const Params& time = s.get_section("time");
   if (time.get_double("dt") > time.get_double("duration")) time.fail("dt", "dt is longer than the duration");
-  (void)SensingOptions::from(s.get_section("sensing"), time.get_double("dt"));  // fails on a delay off the dt grid
+  const SensingOptions sensing = SensingOptions::from(s.get_section("sensing"), time.get_double("dt"));
+  // Before anything is allocated: the robot count over all groups, and the delay history it implies.
+  int64_t robots = 0;
+  for (const Params& g : s.get_records("groups")) {
+    robots += g.get_int("count");
+    if (robots > kMaxRobots)
+      g.fail("count", "more than " + std::to_string(kMaxRobots) + " robots in the scene, all groups together");
+  }
+  if (robots * (sensing.delay_steps + 1) > kMaxDelayHistory)
+    s.get_section("sensing").fail("delay", "the delay history would hold " + std::to_string(robots * (sensing.delay_steps + 1)) +
+                                               " robot states (robots x (delay/dt + 1)); at most " +
+                                               std::to_string(kMaxDelayHistory));
+  if (sensing.packet_loss > 0 && sensing.max_age + 1e-9 < sensing.delay_steps * time.get_double("dt"))
+    s.get_section("sensing").fail("max_age", "max_age is shorter than the delay: every held state would be too old to use");
   const Params& robot = s.get_section("robot");
   if (robot.get_double("sensing_radius") <= 2 * robot.get_double("radius"))
     robot.fail("sensing_radius", "sensing radius must exceed the robot diameter 2*radius, or collisions go unseen");
@@ -185,6 +213,9 @@ void check_scene(const Params& s) {
   for (const Params& g : s.get_records("groups")) {
     const std::string& name = g.get_string("name");
     if (name.empty()) g.fail("name", "a group name may not be empty");
+    if (!plain_name(name))
+      g.fail("name", "a group name may use letters, digits, '_', '-' and '.' (not first), at most 100 characters: it "
+                     "names files (reference_<group>.csv) and CSV fields");
     if (!names.insert(name).second) g.fail("name", "duplicate group name '" + name + "'");
     if (!inside(g.get_vec3("start"), lo, hi)) g.fail("start", "start is outside the arena");
     if (!inside(g.get_vec3("goal"), lo, hi)) g.fail("goal", "goal is outside the arena");

@@ -116,6 +116,8 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
   }
 
   // Groups: start lattice, reference, one controller per robot.
+  std::vector<std::unique_ptr<HostBuildContext>> contexts;  // one per group, kept for the controllers
+  std::vector<const PluginEntry*> controller_entries;
   int gi = 0;
   for (const Params& g : s.get_records("groups")) {
     GroupRuntime rt;
@@ -130,7 +132,8 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
     ginfo.group_count = rt.count;
     ginfo.start = rt.start;
     ginfo.goal = rt.goal;
-    HostBuildContext ctx(registry, ginfo);
+    contexts.push_back(std::make_unique<HostBuildContext>(registry, ginfo));
+    HostBuildContext& ctx = *contexts.back();
     // A robot's node builds only its own group's reference and its own controller.
     const int node_robot = options.only_robot;
     const bool own_group = node_robot < 0 || (node_robot >= rt.first && node_robot < rt.first + rt.count);
@@ -138,6 +141,7 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
     if (own_group) rt.reference = ctx.create<Reference>(g.get_plugin("reference"));
     rt.reference_build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
     const PluginEntry& ce = g.get_plugin("controller");
+    controller_entries.push_back(&ce);
     rt.controller_type = ce.type;
     // A square lattice in the horizontal plane, centred on the start point.
     const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(rt.count))));
@@ -150,11 +154,9 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
       for (int a = 0; a < 3; ++a) p[a] += jitter * (2.0 * rng.uniform() - 1.0);
       RobotState x;
       x.p = p;
-      const int index = static_cast<int>(states_.size());
       states_.push_back(x);
       group_of_.push_back(gi);
-      const bool build = node_robot >= 0 ? index == node_robot : transport_ == nullptr;
-      controllers_.push_back(build ? ctx.create<Controller>(ce) : Owned<Controller>{});
+      controllers_.emplace_back();  // built after the start checks
     }
     groups_.push_back(std::move(rt));
     ++gi;
@@ -178,6 +180,13 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
     for (const BetaPoint& b : dynamic_)
       if ((b.p - p).norm() <= limits_.radius + b.radius)
         gp.fail("start", "robot " + std::to_string(i) + " starts inside a moving obstacle");
+  }
+  // Controllers last: a start that cannot work is refused before one robot's
+  // workspace is allocated.
+  for (size_t i = 0; i < n; ++i) {
+    const bool build = options.only_robot >= 0 ? static_cast<int>(i) == options.only_robot : transport_ == nullptr;
+    const size_t gi2 = static_cast<size_t>(group_of_[i]);
+    if (build) controllers_[i] = contexts[gi2]->create<Controller>(*controller_entries[gi2]);
   }
 
   u_cmd_.assign(n, Vec3::Zero());

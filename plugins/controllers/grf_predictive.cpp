@@ -104,6 +104,12 @@ class GrfPredictive final : public Controller {
     const Params& sf = p.get_section("safety_filter");
     filter_enabled_ = sf.get_bool("enabled");
     filter_horizon_ = sf.get_double("horizon");
+    if (filter_enabled_ && filter_horizon_ < ctx.scene().dt - 1e-12) {
+      std::ostringstream msg;
+      msg << "the safety filter's horizon (" << filter_horizon_ << " s) is shorter than time.dt (" << ctx.scene().dt
+          << " s); it checks whole steps, so use at least dt";
+      sf.fail("horizon", msg.str());
+    }
     filter_margin_ = sf.get_double("margin");
     const std::string fallback = sf.get_string("fallback");
     fallback_ = fallback == "uniform"   ? Fallback::kUniform

@@ -1,6 +1,6 @@
 # args: run {scene} --out {tmp}/out --quiet
 # exit: 3
-# expect: writable by other users
+# expect: (a folder on its path) is writable by other users
 # setup: mkdir {tmp}/p && cp {test_plugins}/libgibbsflock_echo_energy.so {tmp}/p/ && chmod o+w {tmp}/p
 # absent: {tmp}/out/metrics.json
 name: mini

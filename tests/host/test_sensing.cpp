@@ -205,7 +205,7 @@ TEST(Sensing, MetricsReportTheSettingsAndCounters) {
   for (int k = 0; k < 100; ++k) sim.step();
   sim.finish();
   const std::string j = sim.metrics_json(1.0);
-  for (const char* key : {"\"sensing\": {", "\"states_lost\"", "\"states_held\"", "\"mean_age\"", "\"max_age\"", "\"loss_rate\""})
+  for (const char* key : {"\"sensing\": {", "\"states_lost\"", "\"states_held\"", "\"mean_age\"", "\"max_age_seen\"", "\"loss_rate\""})
     EXPECT_NE(j.find(key), std::string::npos) << key;
   const LoadedScene exact = load(scene("{}"));
   Simulation sim2(exact, gibbsflock::testing::registry(), 1);

@@ -36,6 +36,8 @@ struct RunResult {
 // Prepares the folder: refuses an existing non-empty folder without `force`
 // and checks that it can be written. Throws OutputError.
 void prepare_output_dir(const std::string& dir, bool force);
+// The same refusals without touching anything (called before a run is built).
+void check_output_dir(const std::string& dir, bool force);
 
 // Runs the scene. Throws ConfigError (bad scene), RunError (fault during the
 // run; the folder is marked failed) or OutputError.
