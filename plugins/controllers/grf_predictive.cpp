@@ -119,7 +119,22 @@ class GrfPredictive final : public Controller {
     capacity_ = std::max(1, sampler_->capacity()) + (filter_enabled_ ? 1 : 0);
   }
 
+  // A fault inside a nested plugin is reported with that plugin's name (the
+  // host adds this controller, the robot and the step).
   Vec3 compute(const Observation& obs, ControlReport& report) override {
+    current_ = nullptr;
+    try {
+      return compute_inner(obs, report);
+    } catch (const std::exception& e) {
+      if (current_ == nullptr) throw;
+      const bool is_sampler = current_ == static_cast<const Plugin*>(sampler_.get());
+      throw std::runtime_error(std::string(is_sampler ? "sampler" : "energy") + " '" + current_->instance_name() +
+                               "' (type " + current_->type_name() + ") failed: " + e.what());
+    }
+  }
+
+ private:
+  Vec3 compute_inner(const Observation& obs, ControlReport& report) {
     const int c = static_cast<int>(obs.clique.size());
     report = ControlReport{};
     if (c == 0) return Vec3::Zero();
@@ -151,7 +166,11 @@ class GrfPredictive final : public Controller {
         if (w.near[uh * static_cast<size_t>(c) + static_cast<size_t>(j)]) w.neighbours[static_cast<size_t>(nn++)] = obs.clique[static_cast<size_t>(j)].state;
       const HeuristicInput hin{a, std::span<const RobotState>(w.neighbours.data(), static_cast<size_t>(nn)), ref_now, lim};
       HeuristicSum sum;
-      for (const auto& e : energies_) e->add_heuristic(hin, sum);
+      for (const auto& e : energies_) {
+        current_ = e.get();
+        e->add_heuristic(hin, sum);
+      }
+      current_ = sampler_.get();
       w.u_g[uh] = sum.total;
       w.u_avoid[uh] = sum.avoidance;
 
@@ -207,7 +226,11 @@ class GrfPredictive final : public Controller {
       auto phi = w.mf.unary(h);
       const auto p = w.p.middleCols(w.offset[uh], w.count[uh]);
       const auto v = w.v.middleCols(w.offset[uh], w.count[uh]);
-      for (const auto& e : energies_) e->add_unary(uin, p, v, phi);
+      for (const auto& e : energies_) {
+        current_ = e.get();
+        e->add_unary(uin, p, v, phi);
+        if (!phi.allFinite()) throw std::runtime_error("returned a non-finite unary energy");
+      }
       evaluations += w.count[uh];
     }
     if (!pairwise_.empty()) {
@@ -221,12 +244,17 @@ class GrfPredictive final : public Controller {
           const auto va = w.v.middleCols(w.offset[ua], w.count[ua]);
           const auto pb = w.p.middleCols(w.offset[ub], w.count[ub]);
           const auto vb = w.v.middleCols(w.offset[ub], w.count[ub]);
-          for (const Energy* e : pairwise_) e->add_pairwise(pa, va, pb, vb, psi);
+          for (const Energy* e : pairwise_) {
+            current_ = e;
+            e->add_pairwise(pa, va, pb, vb, psi);
+          }
+          if (!psi.allFinite()) throw std::runtime_error("returned a non-finite pairwise energy");
           evaluations += static_cast<int64_t>(w.count[ua]) * w.count[ub];
         }
     }
 
     // 3-4. Mean field, then the most probable own candidate.
+    current_ = nullptr;
     const MeanFieldResult r = w.mf.solve(options_);
     const int best = w.mf.argmax(0);
     report.candidates = total;
@@ -358,6 +386,7 @@ class GrfPredictive final : public Controller {
   double filter_horizon_ = 0.5;
   double filter_margin_ = 0.03;
   int capacity_ = 1;
+  const Plugin* current_ = nullptr;  // the nested plugin being called, for fault messages
   static constexpr double kGuard = 1.2345678901234567e300;  // no control is ever this large
   Workspace ws_;
 };

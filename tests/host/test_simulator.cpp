@@ -319,3 +319,38 @@ groups:
     EXPECT_NE(r.metrics_json.find("\"over_budget_robot_steps\": 16"), std::string::npos) << r.metrics_json;
   }
 }
+
+TEST(Run, NestedEnergyFaultNamesTheEnergy) {
+  // An energy inside grf_predictive that throws, or returns NaN (which would
+  // otherwise pass through the mean field as a quietly wrong choice).
+  for (const std::string mode : {"nan", "throw"}) {
+    const std::string text = std::string(R"(name: energy_fault
+arena: {min: [0, -3, 0], max: [16, 3, 3]}
+time: {duration: 10}
+groups:
+  - {name: a, count: 2, start: [2, 0, 1], goal: [6, 0, 1],
+     reference: {type: waypoints, speed: 0.2, points: [[2, 0, 1], [6, 0, 1]]},
+     controller: {type: grf_predictive, sampler: {type: heuristic_cone},
+       energies: [{type: inter_robot}, {type: goal_position},
+                  {type: faulty_energy, name: bad_term, library: )") +
+                             GIBBSFLOCK_TEST_EXTRA_PLUGIN_DIR + "/libgibbsflock_faulty_energy.so, mode: " + mode +
+                             ", x_from: 2.4}]}}\n";
+    Registry reg;
+    reg.load_directories({GIBBSFLOCK_TEST_PLUGIN_DIR});
+    const LoadedScene s = load_scene_text(text, "/tmp/energy_fault.yaml", "/tmp", {}, reg);
+    RunOptions opts;
+    opts.out_dir = gibbsflock::testing::temp_dir("energy_fault_" + mode);
+    try {
+      run_scene(s, reg, opts);
+      FAIL() << "no error (" << mode << ")";
+    } catch (const RunError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("controller 'grf_predictive'"), std::string::npos) << m;
+      EXPECT_NE(m.find("energy 'bad_term' (type faulty_energy)"), std::string::npos) << m;
+      EXPECT_NE(m.find(mode == "nan" ? "non-finite unary energy" : "deliberate energy failure"), std::string::npos) << m;
+      EXPECT_NE(m.find("step "), std::string::npos) << m;
+    }
+    EXPECT_FALSE(fs::exists(opts.out_dir + "/metrics.json"));
+    EXPECT_TRUE(fs::exists(opts.out_dir + "/FAILED"));
+  }
+}
