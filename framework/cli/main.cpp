@@ -384,7 +384,8 @@ int main(int argc, char** argv) {
   tune->add_option("--polish-fraction", tune_opts.polish_fraction, "two-stage NLopt: budget share of the local stage (0.25)");
   tune->add_option("--initial-step", tune_opts.initial_step, "local NLopt: initial step in the unit cube (0.1)");
   tune->add_option("--ceres-step", tune_opts.ceres_step, "Ceres central differences: step as a fraction of each range (1e-2)");
-  tune->add_option("--population", tune_opts.population, "NLopt population (0: the algorithm's default)");
+  tune->add_option("--population", tune_opts.population, "NLopt population (0: the algorithm's default)")
+      ->check(CLI::NonNegativeNumber);
   tune->add_flag("--quiet", tune_opts.quiet, "no progress line");
   tune->add_flag("!--no-figures", tune_opts.figures, "skip fig_convergence.png");
 
@@ -587,6 +588,18 @@ int main(int argc, char** argv) {
     }
 
     if (*tune) {
+      // Options of the other backend would be ignored (and yet block a resume): refuse them.
+      const bool ceres = tune_opts.backend == "ceres";
+      const char* nlopt_only[] = {"--tuner-seed", "--polish-fraction", "--initial-step", "--population"};
+      for (const char* o : nlopt_only)
+        if (ceres && tune->count(o))
+          throw ConfigError(SourceLoc{o, 0, 0}, "", std::string(o) + " is an NLopt option; --backend ceres does not use it");
+      if (!ceres && tune->count("--ceres-step"))
+        throw ConfigError(SourceLoc{"--ceres-step", 0, 0}, "", "--ceres-step is a Ceres option; use it with --backend ceres");
+      if (tune->count("--polish-fraction") && tune_opts.backend != "nlopt" && !tune_opts.backend.empty())
+        throw ConfigError(SourceLoc{"--polish-fraction", 0, 0}, "",
+                          "--polish-fraction splits the default two-stage NLopt backend; --backend " + tune_opts.backend +
+                              " names its own stages");
       for (int a = 0; a < argc; ++a) tune_opts.command_line += (a ? " " : "") + std::string(a ? argv[a] : "gibbsflock");
       return tuning::run_tune(tune_opts, registry);
     }

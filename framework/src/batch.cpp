@@ -1,5 +1,6 @@
 #include "gibbsflock/batch.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <cmath>
@@ -40,6 +41,11 @@ std::vector<uint64_t> parse_seeds(const std::string& text) {
     }
   }
   if (seeds.empty()) throw ConfigError(where, "", "no seeds given");
+  // A seed twice would run the same run twice into the same folder.
+  std::vector<uint64_t> sorted = seeds;
+  std::sort(sorted.begin(), sorted.end());
+  for (size_t k = 1; k < sorted.size(); ++k)
+    if (sorted[k] == sorted[k - 1]) throw ConfigError(where, "", "seed " + std::to_string(sorted[k]) + " is listed twice");
   return seeds;
 }
 

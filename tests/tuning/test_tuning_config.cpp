@@ -132,6 +132,10 @@ TEST(TuningSpace, ErrorsNameTheLine) {
                  "expected a finite number");
   EXPECT_MESSAGE(space_error("preset: grf_heuristic\n"), 1, "needs `parameters:`");
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.green.controller.energies.inter_robot.k_t}\n"), 2, "no element named 'green'");
+  // Different paths to the same value: the later entry would override the earlier one.
+  EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.energies.inter_robot.k_t}\n"
+                             "  - {path: groups.purple.controller.energies.inter_robot.k_t}\n"),
+                 3, "reaches a parameter that 'groups.*.controller.energies.inter_robot.k_t' (line 2) already tunes");
 }
 
 TEST(TuningObjective, ShippedDefaultParses) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <functional>
 #include <limits>
+#include <map>
 #include <set>
 
 namespace gibbsflock::tuning {
@@ -112,6 +113,7 @@ SpaceFile parse_node(const ConfigNode& root, const std::string& origin) {
 struct Match {
   const ParamSpec* spec = nullptr;
   double value = 0.0;
+  const Value* target = nullptr;  // the scene's value itself: two entries must not reach the same one
 };
 
 // Walks the validated parameters and their declarations together, the way
@@ -143,7 +145,7 @@ void walk(const Params& params, const std::vector<ParamSpec>& specs, const std::
       throw ConfigError(loc, here, "'" + here + "' is a " + std::string(to_string(spec->type)) +
                                        ", only numbers (double or int) can be tuned");
     if (!spec->tunable) throw ConfigError(loc, here, "'" + here + "' is declared not tunable");
-    out.push_back(Match{spec, spec->type == ParamType::Int ? static_cast<double>(v->i) : v->d});
+    out.push_back(Match{spec, spec->type == ParamType::Int ? static_cast<double>(v->i) : v->d, v});
     return;
   }
   const std::string& next = seg[k + 1];
@@ -273,12 +275,20 @@ SearchSpace resolve_space(const SpaceFile& file, const LoadedScene& scene, const
   SearchSpace s;
   s.file = file.file;
   s.preset = file.preset;
+  std::map<const Value*, const SpaceEntry*> claimed;
   for (const auto& e : file.entries) {
     const auto seg = split_dots(e.path);
     for (const auto& p : seg)
       if (p.empty()) throw ConfigError(e.loc, e.path, "empty path segment in '" + e.path + "'");
     std::vector<Match> matches;
     walk(scene.params, scene_schema(), seg, 0, "", "the scene", registry, matches, e.loc);
+    for (const auto& m : matches) {
+      const auto [it, fresh] = claimed.emplace(m.target, &e);
+      if (!fresh)
+        throw ConfigError(e.loc, e.path, "reaches a parameter that '" + it->second->path + "' (line " +
+                                             std::to_string(it->second->loc.line) +
+                                             ") already tunes; each value may be tuned by one entry only");
+    }
     const ParamSpec& spec = *matches.front().spec;
     for (const auto& m : matches)
       if (m.spec->lower != spec.lower || m.spec->upper != spec.upper || m.spec->type != spec.type)
