@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -487,6 +488,15 @@ int main(int argc, char** argv) {
       std::vector<std::string> dds_only = {"--mode", "--rate", "--timeout", "--hold", "--start-timeout", "--domain", "--dds-config"};
       if (is_launch) dds_only.insert(dds_only.end(), {"--loss", "--max-age", "--kill"});
       check_transport(cmd, da, dds_only);
+      // Options of the other mode would be ignored: refuse them.
+      if (da.mode == "lockstep")
+        for (const char* o : {"--rate", "--hold"})
+          if (cmd->count(o)) throw ConfigError(SourceLoc{o, 0, 0}, "", std::string(o) + " is a realtime option; --mode lockstep does not use it");
+      if (da.mode == "realtime" && cmd->count("--timeout"))
+        throw ConfigError(SourceLoc{"--timeout", 0, 0}, "", "--timeout is a lockstep option; --mode realtime uses --hold");
+      if (is_launch && da.transport != "dds" && !launch_quiet)
+        std::cerr << "launch: --transport inproc (the default): one process, exactly like `run`; "
+                     "--transport dds starts one process per robot\n";
       const LoadedScene scene = load_scene(sa.file, scene_options(sa), registry);
       const bool dds = da.transport == "dds";
       std::string out = is_launch ? launch_out : sim_out;
@@ -527,8 +537,9 @@ int main(int argc, char** argv) {
         if (!sa.controller.empty()) lo.scene_args.insert(lo.scene_args.end(), {"--controller", sa.controller});
         for (const auto& s : sa.sets) lo.scene_args.insert(lo.scene_args.end(), {"--set", s});
         if (sa.seed >= 0) lo.scene_args.insert(lo.scene_args.end(), {"--seed", std::to_string(sa.seed)});
-        lo.sim_args = {"--mode", da.mode, "--rate", format_double(da.rate), "--timeout", format_double(da.timeout),
-                       "--hold", format_double(da.hold), "--start-timeout", format_double(da.start_timeout), "--out", out};
+        lo.sim_args = {"--mode", da.mode, "--start-timeout", format_double(da.start_timeout), "--out", out};
+        if (da.mode == "lockstep") lo.sim_args.insert(lo.sim_args.end(), {"--timeout", format_double(da.timeout)});
+        else lo.sim_args.insert(lo.sim_args.end(), {"--rate", format_double(da.rate), "--hold", format_double(da.hold)});
         if (force) lo.sim_args.push_back("--force");
         if (quiet) lo.sim_args.push_back("--quiet");
         lo.node_args = {"--loss", format_double(da.loss), "--max-age", format_double(da.max_age), "--start-timeout",
@@ -546,8 +557,14 @@ int main(int argc, char** argv) {
             t = -1;
           }
           if (t < 0) throw ConfigError(SourceLoc{"--kill " + k, 0, 0}, "", "expected GROUP/INDEX@T, e.g. purple/1@20");
+          const double duration = scene.params.get_section("time").get_double("duration");
+          if (!(t < duration))
+            throw ConfigError(SourceLoc{"--kill " + k, 0, 0}, "",
+                              "the kill time must lie within the run (time.duration = " + format_double(duration) + " s)");
           const std::string name = k.substr(0, at);
           (void)parse_robot(name, group_list(scene));  // names the groups and their sizes
+          for (const auto& [other, when] : lo.kills)
+            if (other == name) throw ConfigError(SourceLoc{"--kill " + k, 0, 0}, "", "robot " + name + " is killed twice");
           lo.kills.emplace_back(name, t);
         }
         lo.connection = so.connection;
@@ -579,6 +596,8 @@ int main(int argc, char** argv) {
       no.connection = dds::Connection{node_dds.domain, node_dds.config};
       no.loss = node_dds.loss;
       no.max_age = node_dds.max_age;
+      if (node_cmd->count("--die-at") && !(node_die_at >= 0 && std::isfinite(node_die_at)))
+        throw ConfigError(SourceLoc{"--die-at", 0, 0}, "", "expected a simulated time >= 0 [s]");
       no.die_at = node_die_at;
       no.start_timeout = node_dds.start_timeout;
       no.quiet = node_quiet;

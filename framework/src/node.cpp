@@ -15,14 +15,16 @@ int parse_robot(const std::string& text, const std::vector<GroupRuntime>& groups
   const std::string name = text.substr(0, slash), index = text.substr(slash + 1);
   for (const auto& g : groups) {
     if (g.name != name) continue;
+    // Plain decimal digits only ("01", "+1", " 1" are not robot names).
     size_t used = 0;
     long k = -1;
+    const bool digits = index.find_first_not_of("0123456789") == std::string::npos && (index == "0" || index[0] != '0');
     try {
-      k = std::stol(index, &used);
+      if (digits) k = std::stol(index, &used);
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used != index.size() || k < 0 || k >= g.count)
+    if (!digits || used != index.size() || k < 0 || k >= g.count)
       throw ConfigError(where, "", "group " + g.name + " has robots 0-" + std::to_string(g.count - 1) + ", not '" + index + "'");
     return g.first + static_cast<int>(k);
   }

@@ -26,8 +26,14 @@ TEST(DdsCli, BadInputIsRefusedClearly) {
   expect_error("launch " + d + " --transport dds --domain 300", 2, "a DDS domain id is 0-232");
   expect_error("launch " + d + " --transport dds --dds-config /no/such.xml", 2, "--dds-config /no/such.xml: no such file");
   expect_error("launch " + d + " --transport dds --loss 1", 2, "the loss must be in [0, 1)");
-  expect_error("launch " + d + " --transport dds --rate 0", 2, "the rate must be a positive number");
-  expect_error("launch " + d + " --transport dds --kill purple/9@2", 2, "group purple has robots 0-3");
+  expect_error("launch " + d + " --transport dds --mode realtime --rate 0", 2, "the rate must be a positive number");
+  // Options of the other mode would be ignored: refused instead.
+  expect_error("launch " + d + " --transport dds --rate 4", 2, "--rate is a realtime option");
+  expect_error("launch " + d + " --transport dds --mode realtime --timeout 3", 2, "--timeout is a lockstep option");
+  expect_error("launch " + d + " --transport dds --kill purple/1@500", 2, "the kill time must lie within the run");
+  expect_error("launch " + d + " --transport dds --kill purple/1@0.2 --kill purple/1@0.5", 2, "is killed twice");
+  expect_error("node " + d + " --robot purple/01 --domain 150", 2, "not '01'");
+  expect_error("launch " + d + " --transport dds --kill purple/9@0.5", 2, "group purple has robots 0-3");
   expect_error("launch " + d + " --transport dds --kill purple/1", 2, "expected GROUP/INDEX@T");
   // Imperfect sensing is not carried over DDS: refused rather than ignored.
   for (const char* cmd : {"launch", "sim"})
