@@ -15,14 +15,8 @@ using namespace gibbsflock;
 namespace {
 const std::string kScenes = std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios";
 
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
-std::string doors_text() { return read(kScenes + "/doors.yaml"); }
+std::string doors_text() { return gibbsflock::testing::read_file(kScenes + "/doors.yaml"); }
 
 // The error text of loading `text` (empty if it loads).
 std::string error_of(const std::string& text, SceneOptions opts = {}) {

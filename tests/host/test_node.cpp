@@ -17,12 +17,6 @@ namespace fs = std::filesystem;
 namespace {
 const std::string kScenes = std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios";
 
-std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Every robot's node in this process, fed with the true states.
 class NodesInProcess : public CommandTransport {
@@ -61,10 +55,10 @@ void expect_same(const std::string& scene_file, const std::vector<std::string>& 
   b.out_dir = gibbsflock::testing::temp_dir("node_nodes");
   b.transport = &nodes;
   run_scene(s, gibbsflock::testing::registry(), b);
-  const std::string ta = read(a.out_dir + "/trajectory.csv");
+  const std::string ta = gibbsflock::testing::read_file(a.out_dir + "/trajectory.csv");
   ASSERT_FALSE(ta.empty());
-  EXPECT_EQ(ta, read(b.out_dir + "/trajectory.csv")) << scene_file << " " << preset;
-  EXPECT_NE(read(b.out_dir + "/metrics.json").find("\"nodes_in_process\""), std::string::npos);
+  EXPECT_EQ(ta, gibbsflock::testing::read_file(b.out_dir + "/trajectory.csv")) << scene_file << " " << preset;
+  EXPECT_NE(gibbsflock::testing::read_file(b.out_dir + "/metrics.json").find("\"nodes_in_process\""), std::string::npos);
 }
 }  // namespace
 

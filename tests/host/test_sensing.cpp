@@ -36,12 +36,6 @@ groups:
 LoadedScene load(const std::string& text, SceneOptions o = {}) {
   return load_scene_text(text, "sensing.yaml", kScenes, o, gibbsflock::testing::registry());
 }
-std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 }  // namespace
 
 TEST(Sensing, ZeroSettingsAreExactAndChangeNothing) {
@@ -191,7 +185,7 @@ TEST(Sensing, NoisyRunsAreIdenticalAcrossThreadsAndDifferAcrossSeeds) {
     opts.threads = threads;
     opts.force = true;
     run_scene(s, gibbsflock::testing::registry(), opts);
-    return read(opts.out_dir + "/trajectory.csv");
+    return gibbsflock::testing::read_file(opts.out_dir + "/trajectory.csv");
   };
   const std::string one = run(1, 3, "noisy_t1"), two = run(2, 3, "noisy_t2"), other = run(1, 4, "noisy_s4");
   ASSERT_FALSE(one.empty());

@@ -14,12 +14,6 @@ using namespace gibbsflock;
 
 namespace {
 const std::string kScenes = std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios";
-std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 LoadedScene load(const std::string& text, SceneOptions o = {}) {
   return load_scene_text(text, "scene.yaml", kScenes, o, gibbsflock::testing::registry());
 }
@@ -137,12 +131,12 @@ TEST(Run, WritesResultFolderAndIsDeterministic) {
                         "reference_orange.csv", "status.json"})
     EXPECT_TRUE(fs::exists(fs::path(a) / f)) << f;
   EXPECT_FALSE(fs::exists(fs::path(a) / "trajectory.csv.partial"));
-  const std::string ta = read(a + "/trajectory.csv");
-  EXPECT_EQ(ta, read(b + "/trajectory.csv"));
-  EXPECT_EQ(ta, read(c + "/trajectory.csv"));  // threads do not change a byte
+  const std::string ta = gibbsflock::testing::read_file(a + "/trajectory.csv");
+  EXPECT_EQ(ta, gibbsflock::testing::read_file(b + "/trajectory.csv"));
+  EXPECT_EQ(ta, gibbsflock::testing::read_file(c + "/trajectory.csv"));  // threads do not change a byte
   // 120 steps + the final state, 8 robots, one header line.
   EXPECT_EQ(std::count(ta.begin(), ta.end(), '\n'), 1 + 121 * 8);
-  const std::string m = read(a + "/metrics.json");
+  const std::string m = gibbsflock::testing::read_file(a + "/metrics.json");
   for (const char* key : {"\"r_dev\"", "\"u_avg\"", "\"u_avg_applied\"", "\"L_avg\"", "\"r_static_min\"",
                           "\"r_dynamic_min\"", "\"steady_nn_distance\"", "\"collisions\"", "\"t_cal_avg\"", "\"success\""})
     EXPECT_NE(m.find(key), std::string::npos) << key;
@@ -160,7 +154,7 @@ TEST(Run, ThreadsDoNotChangeAByte) {
     opts.out_dir = gibbsflock::testing::temp_dir("threads");
     opts.threads = threads;
     run_scene(s, gibbsflock::testing::registry(), opts);
-    const std::string t = read(opts.out_dir + "/trajectory.csv");
+    const std::string t = gibbsflock::testing::read_file(opts.out_dir + "/trajectory.csv");
     if (first.empty()) first = t;
     EXPECT_EQ(t, first) << threads << " threads";
   }
@@ -178,8 +172,8 @@ TEST(Run, EffectiveConfigReproducesTheRun) {
   RunOptions b;
   b.out_dir = gibbsflock::testing::temp_dir("cfg_b");
   run_scene(again, gibbsflock::testing::registry(), b);
-  EXPECT_EQ(read(a.out_dir + "/scene.json"), read(b.out_dir + "/scene.json"));
-  EXPECT_EQ(read(a.out_dir + "/trajectory.csv"), read(b.out_dir + "/trajectory.csv"));
+  EXPECT_EQ(gibbsflock::testing::read_file(a.out_dir + "/scene.json"), gibbsflock::testing::read_file(b.out_dir + "/scene.json"));
+  EXPECT_EQ(gibbsflock::testing::read_file(a.out_dir + "/trajectory.csv"), gibbsflock::testing::read_file(b.out_dir + "/trajectory.csv"));
 }
 
 TEST(Run, RefusesExistingFolderWithoutForce) {
@@ -224,7 +218,7 @@ groups:
     EXPECT_FALSE(fs::exists(opts.out_dir + "/metrics.json"));
     EXPECT_FALSE(fs::exists(opts.out_dir + "/trajectory.csv"));
     EXPECT_TRUE(fs::exists(opts.out_dir + "/FAILED"));
-    EXPECT_NE(read(opts.out_dir + "/status.json").find("failed"), std::string::npos);
+    EXPECT_NE(gibbsflock::testing::read_file(opts.out_dir + "/status.json").find("failed"), std::string::npos);
   }
 }
 

@@ -1,5 +1,7 @@
 #include "support/plugin_test.hpp"
 
+#include <sstream>
+#include <fstream>
 #include <sys/wait.h>
 
 #include <array>
@@ -50,6 +52,13 @@ void remove_temp_dirs() {
   for (const auto& x : temp_dirs()) std::filesystem::remove_all(x, ec);
 }
 }  // namespace
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 std::string temp_dir(const std::string& tag) {
   namespace fs = std::filesystem;

@@ -35,6 +35,8 @@ Owned<I> make(const std::string& yaml, const SceneInfo& scene = default_scene())
 
 // A fresh temporary directory, removed at process exit.
 std::string temp_dir(const std::string& tag);
+// A whole file as bytes (empty if it cannot be read), for comparing result files.
+std::string read_file(const std::string& path);
 // Runs the gibbsflock CLI with arguments; returns the exit code, stdout+stderr in *output.
 int run_cli(const std::string& args, std::string* output);
 
