@@ -1,8 +1,12 @@
-// Repeatable cost of one robot's control step: run under
-//   valgrind --tool=callgrind --instr-atstart=no build/bin/callgrind_step PRESET [REPEATS]
-// Only the control steps are instrumented (the door scene is flown to t = 28 s
-// first, where the groups meet), so the instruction count divided by REPEATS
+// Repeatable cost of one robot's control step, or of whole steps: run under
+//   valgrind --tool=callgrind --instr-atstart=no build/bin/callgrind_step PRESET [REPEATS] [robot|step] [PATH=VALUE...]
+// The door scene is flown to t = 28 s first, where the groups meet; only what
+// follows is instrumented: REPEATS control steps of the robot with the largest
+// clique, computed alone (robot, the default), or REPEATS whole steps of all
+// eight robots on one thread (step: perception, controls with shared clique
+// work as configured, integration). The instruction count divided by REPEATS
 // is the cost of one step; unlike wall time it is the same on a busy machine.
+// PATH=VALUE overrides like --set (e.g. groups.*.controller.share_cliques=false).
 #include <valgrind/callgrind.h>
 
 #include <cstdio>
@@ -18,10 +22,16 @@ using namespace gibbsflock;
 int main(int argc, char** argv) {
   const std::string preset = argc > 1 ? argv[1] : "grf_heuristic";
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 100;
+  const std::string mode = argc > 3 ? argv[3] : "robot";
+  if (mode != "robot" && mode != "step") {
+    std::fprintf(stderr, "callgrind_step: mode must be robot or step, got '%s'\n", mode.c_str());
+    return 2;
+  }
   Registry reg;
   reg.load_directories(Registry::default_search_path({}));
   SceneOptions o;
   o.controller = preset;
+  for (int k = 4; k < argc; ++k) o.overrides.push_back(parse_override(argv[k]));
   const LoadedScene s = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/doors.yaml", o, reg);
   Simulation sim(s, reg, 1);
   while (sim.time() < 28.0 - 1e-9) sim.step();
@@ -31,6 +41,14 @@ int main(int argc, char** argv) {
     if (sim.neighbours(i).size() > sim.neighbours(robot).size()) robot = i;
   ControlReport rep;
   double sink = 0;
+  if (mode == "step") {
+    CALLGRIND_START_INSTRUMENTATION;
+    for (int k = 0; k < repeats; ++k) sim.step();
+    CALLGRIND_STOP_INSTRUMENTATION;
+    std::printf("%s: %d whole steps of %d robots from t = 28 s (x %g)\n", preset.c_str(), repeats, sim.robot_count(),
+                sim.states()[0].p.x());
+    return 0;
+  }
   CALLGRIND_START_INSTRUMENTATION;
   for (int k = 0; k < repeats; ++k) sink += sim.compute_control(robot, rep).x();
   CALLGRIND_STOP_INSTRUMENTATION;

@@ -126,6 +126,8 @@ std::string Simulation::metrics_json(double wall_seconds) const {
   cs["candidates_per_robot_step"] = static_cast<double>(sum_candidates_) / rs;
   cs["iterations_per_robot_step"] = static_cast<double>(sum_iterations_) / rs;
   cs["energy_evaluations_per_robot_step"] = static_cast<double>(sum_energy_) / rs;
+  // Share of those evaluations taken from another robot's work in the same step (shared clique work).
+  cs["reused_evaluation_share"] = sum_energy_ > 0 ? static_cast<double>(sum_reused_) / static_cast<double>(sum_energy_) : 0.0;
   cs["max_iterations"] = max_iterations_;
   j["controller_stats"] = cs;
   if (!exact_sensing_) {

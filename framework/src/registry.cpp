@@ -226,4 +226,11 @@ Owned<Plugin> HostBuildContext::create_plugin(const PluginEntry& entry) const {
   return p;
 }
 
+std::shared_ptr<void> HostBuildContext::group_shared(const std::string& key,
+                                                     const std::function<std::shared_ptr<void>()>& make) const {
+  auto it = shared_.find(key);
+  if (it == shared_.end()) it = shared_.emplace(key, make()).first;
+  return it->second;
+}
+
 }  // namespace gibbsflock

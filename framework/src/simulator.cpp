@@ -290,6 +290,7 @@ void Simulation::moving_obstacles(double t, std::vector<BetaPoint>& out) const {
 }
 
 void Simulation::perceive() {
+  ++snapshot_;
   moving_obstacles(time(), dynamic_);
   const int n = robot_count();
   if (!exact_sensing_ && sensing_.delay_steps > 0) {
@@ -497,6 +498,7 @@ void Simulation::control() {
     obs.limits = limits_;
     obs.clique = std::span<const Agent>(clique.data(), clique.size());
     obs.reference = groups_[static_cast<size_t>(group_of_[ui])].reference.get();
+    obs.snapshot = exact_sensing_ ? snapshot_ : 0;
     reports_[ui] = ControlReport{};
     errors_[ui].clear();
     const auto t0 = std::chrono::steady_clock::now();
@@ -541,6 +543,7 @@ void Simulation::account_control(double t) {
     sum_candidates_ += reports_[ui].candidates;
     sum_iterations_ += reports_[ui].iterations;
     sum_energy_ += reports_[ui].energy_evaluations;
+    sum_reused_ += reports_[ui].reused_evaluations;
     max_iterations_ = std::max(max_iterations_, reports_[ui].iterations);
   }
   ++control_steps_;

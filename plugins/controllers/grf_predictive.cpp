@@ -2,7 +2,8 @@
 // (Algorithm 1 with eq:rectify control space), composed of a candidate
 // sampler and potential-energy plugins.
 //
-// Per step, for robot i with clique C = obs.clique (C[0] = i):
+// Per step, for robot i with clique C = obs.clique (C[0] = i), members taken
+// in ascending robot id wherever an order matters:
 //  1. for every member h: u_g,h = sum of the energies' heuristic terms, with
 //     h's neighbours = the other clique members within r_s of h (robot i knows
 //     only its clique) and the reference x_r(t); its candidates U_h from the
@@ -16,8 +17,11 @@
 //  3. mean-field coordinate ascent (gibbsflock/mean_field.hpp);
 //  4. u* = U_i[argmax q_i], lowest index on ties.
 // Optional hard safety filter on robot i's candidates (algorithm.md, "Known
-// weakness"; docs/deviations.md, "Safety in crowded crossings"). Every buffer lives in the controller's workspace, grown only when
-// a step needs more than any step before.
+// weakness"; docs/deviations.md, "Safety in crowded crossings").
+// Member blocks and pair matrices go through a CliqueCache: the group's one
+// (share_cliques, exact perception) so that each is computed once per step for
+// the whole group, or a private one. Every buffer is grown only when a step
+// needs more than any step before.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -25,8 +29,10 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "gibbsflock/clique_cache.hpp"
 #include "gibbsflock/controller.hpp"
 #include "gibbsflock/energy.hpp"
 #include "gibbsflock/mean_field.hpp"
@@ -78,6 +84,11 @@ class GrfPredictive final : public Controller {
                                   "the full grid). If still none passes, the one of largest clearance is kept"),
             },
             "hard safety filter (algorithm.md, Known weakness); off in the paper"),
+        ParamSpec::boolean("share_cliques", true,
+                           "with exact perception, compute each member block (candidates, predicted states, unary "
+                           "energies) and each pair matrix once per step for the whole group and reuse it in every "
+                           "clique holding it; the controls are identical either way")
+            .not_tunable(),
     };
   }
 
@@ -117,6 +128,10 @@ class GrfPredictive final : public Controller {
                                         : Fallback::kBestSampled;
     // One spare column per member block for the braking candidate.
     capacity_ = std::max(1, sampler_->capacity()) + (filter_enabled_ ? 1 : 0);
+    shared_.reset();
+    if (p.get_bool("share_cliques"))
+      shared_ = std::static_pointer_cast<CliqueCache>(
+          ctx.group_shared("grf_predictive/clique_cache", [] { return std::make_shared<CliqueCache>(); }));
   }
 
   // A fault inside a nested plugin is reported with that plugin's name (the
@@ -124,7 +139,15 @@ class GrfPredictive final : public Controller {
   Vec3 compute(const Observation& obs, ControlReport& report) override {
     current_ = nullptr;
     try {
-      return compute_inner(obs, report);
+      if (shared_ != nullptr && obs.snapshot != 0 && distinct_ids(obs)) {
+        try {
+          return compute_inner(obs, report, *shared_, obs.snapshot, true);
+        } catch (const SharedWorkFailed&) {
+          // Another robot's computation of a block we need failed: redo ours
+          // alone, which meets (and names) the same fault if it is real.
+        }
+      }
+      return compute_inner(obs, report, private_, ++private_snapshot_, false);
     } catch (const std::exception& e) {
       if (current_ == nullptr) throw;
       const bool is_sampler = current_ == static_cast<const Plugin*>(sampler_.get());
@@ -134,19 +157,39 @@ class GrfPredictive final : public Controller {
   }
 
  private:
-  Vec3 compute_inner(const Observation& obs, ControlReport& report) {
+  // Member block variants (part of the cache key).
+  enum Variant : int32_t { kSampled = 0, kHeldInput = 1, kFiltered = 2 };
+
+  static bool distinct_ids(const Observation& obs) {
+    for (size_t a = 0; a < obs.clique.size(); ++a) {
+      if (obs.clique[a].id < 0) return false;
+      for (size_t b = 0; b < a; ++b)
+        if (obs.clique[a].id == obs.clique[b].id) return false;
+    }
+    return true;
+  }
+
+  // Steps 1-4 with the member and pair blocks taken from `cache`: the group's
+  // (shared) or this controller's own (reset for every call). Both run the
+  // same code on the same data, so the result is identical.
+  Vec3 compute_inner(const Observation& obs, ControlReport& report, CliqueCache& cache, uint64_t snapshot,
+                     bool shared) {
     const int c = static_cast<int>(obs.clique.size());
     report = ControlReport{};
     if (c == 0) return Vec3::Zero();
     if (obs.reference == nullptr) throw std::invalid_argument("grf_predictive: the observation has no reference");
     const Limits& lim = obs.limits;
-    const double h_pred = horizon_;
-    const ReferenceSample ref_now = obs.reference->sample(obs.t);
-    const ReferenceSample ref_pred = obs.reference->sample(obs.t + h_pred);
     Workspace& w = ws_;
     w.prepare(obs, capacity_);
+    const ReferenceSample ref_now = obs.reference->sample(obs.t);
+    const ReferenceSample ref_pred = obs.reference->sample(obs.t + horizon_);
+    // Cache keys: robot ids when shared; clique indices when private (a
+    // hand-made clique may leave ids unset).
+    auto key = [&](int h) { return shared ? obs.clique[static_cast<size_t>(h)].id : static_cast<int32_t>(h); };
 
-    // Who perceives whom: members within r_s of each other (at t).
+    // Who perceives whom: members within r_s of each other (at t); members in
+    // ascending id, so that sums over neighbours do not depend on whose
+    // clique they are computed in.
     const double rs = lim.sensing_radius;
     for (int a = 0; a < c; ++a) {
       w.near[static_cast<size_t>(a * c + a)] = 0;
@@ -155,101 +198,106 @@ class GrfPredictive final : public Controller {
         w.near[static_cast<size_t>(a * c + b)] = w.near[static_cast<size_t>(b * c + a)] = n ? 1 : 0;
       }
     }
+    for (int a = 0; a < c; ++a) w.order[static_cast<size_t>(a)] = a;
+    std::sort(w.order.begin(), w.order.begin() + c, [&](int a, int b) {
+      const int32_t ia = obs.clique[static_cast<size_t>(a)].id, ib = obs.clique[static_cast<size_t>(b)].id;
+      return ia != ib ? ia < ib : a < b;
+    });
+    auto before = [&](int a, int b) {  // orientation of a pair matrix: lower id first
+      const int32_t ia = obs.clique[static_cast<size_t>(a)].id, ib = obs.clique[static_cast<size_t>(b)].id;
+      return ia != ib ? ia < ib : a < b;
+    };
 
-    // 1. Heuristic, candidates and predicted states of every member.
-    int offset = 0;
+    // 1-2a. Member blocks: heuristic, candidates, predicted states, unary energies.
+    int64_t evaluations = 0, reused = 0, total = 0;
     for (int h = 0; h < c; ++h) {
       const size_t uh = static_cast<size_t>(h);
-      const Agent& a = obs.clique[uh];
       int nn = 0;
-      for (int j = 0; j < c; ++j)
-        if (w.near[uh * static_cast<size_t>(c) + static_cast<size_t>(j)]) w.neighbours[static_cast<size_t>(nn++)] = obs.clique[static_cast<size_t>(j)].state;
-      const HeuristicInput hin{a, std::span<const RobotState>(w.neighbours.data(), static_cast<size_t>(nn)), ref_now, lim};
-      HeuristicSum sum;
-      for (const auto& e : energies_) {
-        current_ = e.get();
-        e->add_heuristic(hin, sum);
+      for (int k = 0; k < c; ++k) {
+        const int j = w.order[static_cast<size_t>(k)];
+        if (!w.near[uh * static_cast<size_t>(c) + static_cast<size_t>(j)]) continue;
+        w.neighbour_keys[static_cast<size_t>(nn)] = key(j);
+        w.neighbours[static_cast<size_t>(nn++)] = obs.clique[static_cast<size_t>(j)].state;
       }
-      current_ = sampler_.get();
-      w.u_g[uh] = sum.total;
-      w.u_avoid[uh] = sum.avoidance;
-
-      int n = 0;
-      if (h == 0 || !current_input_) {
-        // A guard column right after the block catches a sampler that writes
-        // past its capacity (the buffer has one spare column for it).
-        w.u.col(offset + capacity_).setConstant(kGuard);
-        n = sampler_->sample(sum.total, lim.u_max, w.u.middleCols(offset, capacity_));
-        if (!(w.u.col(offset + capacity_).array() == kGuard).all())
-          throw std::logic_error("grf_predictive: sampler '" + sampler_->type_name() +
-                                 "' wrote past its candidate buffer (capacity " + std::to_string(capacity_) +
-                                 " columns)");
-        if (n < 1 || n > capacity_)
-          throw std::logic_error("grf_predictive: sampler '" + sampler_->type_name() + "' wrote " + std::to_string(n) +
-                                 " candidates (capacity " + std::to_string(capacity_) + ")");
+      const std::span<const int32_t> keys(w.neighbour_keys.data(), static_cast<size_t>(nn));
+      const Variant variant = (h != 0 && current_input_) ? kHeldInput : kSampled;
+      auto claim = cache.claim_member(snapshot, key(h), variant, keys);
+      if (claim.compute) {
+        try {
+          compute_member(obs, h, nn, variant, 0, ref_now, ref_pred, Vec3::Zero(), Vec3::Zero(), *claim.block, cache);
+        } catch (...) {
+          cache.abandon(*claim.block);
+          throw;
+        }
       } else {
-        w.u.col(offset) = a.u_prev;
-        n = 1;
+        reused += claim.block->count;
       }
-      if (h == 0 && filter_enabled_) n = safety_filter(obs, offset, n);
-      for (int m = 0; m < n; ++m) {
-        const Vec3 u = w.u.col(offset + m);
-        Vec3 v = a.state.v + h_pred * u;
-        const double vn = v.norm();
-        if (vn > lim.v_max) v *= lim.v_max / vn;
-        // One plant step of length H: the position moves with the applied
-        // acceleration (v_H - v)/H; without saturation p + H v + H^2/2 u.
-        w.v.col(offset + m) = v;
-        w.p.col(offset + m) = a.state.p + 0.5 * h_pred * (a.state.v + v);
-      }
-      w.offset[uh] = offset;
-      w.count[uh] = n;
-      offset += n;
+      w.blocks[uh] = claim.block;
     }
-    const int total = offset;
-
-    // 2. Unary vectors and pairwise matrices.
-    w.mf.reset(std::span<const int>(w.count.data(), static_cast<size_t>(c)));
-    int64_t evaluations = 0;
-    size_t obst = 0;
+    // The safety filter acts on robot i's own candidates. When it keeps all of
+    // them the sampled block stands; otherwise robot i gets a block of its own.
+    if (filter_enabled_) {
+      const MemberBlock& self = *w.blocks[0];
+      w.fu.leftCols(self.count) = self.controls();
+      const int n = safety_filter(obs, self.count);
+      if (n != self.count || w.fu.leftCols(n) != self.controls()) {
+        int nn = 0;
+        for (int k = 0; k < c; ++k)
+          if (w.near[static_cast<size_t>(w.order[static_cast<size_t>(k)])])
+            w.neighbour_keys[static_cast<size_t>(nn++)] = key(w.order[static_cast<size_t>(k)]);
+        auto claim = cache.claim_member(snapshot, key(0), kFiltered,
+                                        std::span<const int32_t>(w.neighbour_keys.data(), static_cast<size_t>(nn)));
+        if (claim.compute) {
+          try {
+            compute_member(obs, 0, 0, kFiltered, n, ref_now, ref_pred, self.u_g, self.u_avoid, *claim.block, cache);
+          } catch (...) {
+            cache.abandon(*claim.block);
+            throw;
+          }
+        } else {
+          reused += claim.block->count;
+        }
+        w.blocks[0] = claim.block;
+      }
+    }
     for (int h = 0; h < c; ++h) {
-      const size_t uh = static_cast<size_t>(h);
-      const Agent& a = obs.clique[uh];
-      const size_t first = obst;
-      for (const BetaPoint& b : a.obstacles) {
-        BetaPoint moved = b;
-        if (b.dynamic) moved.p = b.p + h_pred * b.v;
-        w.obstacles[obst++] = moved;
-      }
-      const UnaryInput uin{a, std::span<const BetaPoint>(w.obstacles.data() + first, obst - first), ref_pred, h_pred,
-                           w.u_g[uh], w.u_avoid[uh], lim};
-      auto phi = w.mf.unary(h);
-      const auto p = w.p.middleCols(w.offset[uh], w.count[uh]);
-      const auto v = w.v.middleCols(w.offset[uh], w.count[uh]);
-      for (const auto& e : energies_) {
-        current_ = e.get();
-        e->add_unary(uin, p, v, phi);
-        if (!phi.allFinite()) throw std::runtime_error("returned a non-finite unary energy");
-      }
-      evaluations += w.count[uh];
+      w.count[static_cast<size_t>(h)] = w.blocks[static_cast<size_t>(h)]->count;
+      total += w.count[static_cast<size_t>(h)];
     }
+    evaluations += total;
+
+    w.mf.reset(std::span<const int>(w.count.data(), static_cast<size_t>(c)));
+    for (int h = 0; h < c; ++h) w.mf.unary(h) = w.blocks[static_cast<size_t>(h)]->unary();
+
+    // 2b. Pairwise matrices of the members within r_s of each other.
     if (!pairwise_.empty()) {
       for (int a = 0; a < c; ++a)
         for (int b = a + 1; b < c; ++b) {
           if (!w.near[static_cast<size_t>(a * c + b)]) continue;
-          const size_t ua = static_cast<size_t>(a), ub = static_cast<size_t>(b);
-          const int k = w.mf.couple(a, b);
-          auto psi = w.mf.pairwise(k);
-          const auto pa = w.p.middleCols(w.offset[ua], w.count[ua]);
-          const auto va = w.v.middleCols(w.offset[ua], w.count[ua]);
-          const auto pb = w.p.middleCols(w.offset[ub], w.count[ub]);
-          const auto vb = w.v.middleCols(w.offset[ub], w.count[ub]);
-          for (const Energy* e : pairwise_) {
-            current_ = e;
-            e->add_pairwise(pa, va, pb, vb, psi);
+          const int lo = before(a, b) ? a : b, hi = lo == a ? b : a;
+          const MemberBlock& blo = *w.blocks[static_cast<size_t>(lo)];
+          const MemberBlock& bhi = *w.blocks[static_cast<size_t>(hi)];
+          auto claim = cache.claim_pair(snapshot, blo, bhi);
+          const int64_t entries = static_cast<int64_t>(blo.count) * bhi.count;
+          if (claim.compute) {
+            try {
+              auto psi = claim.block->matrix();
+              psi.setZero();
+              for (const Energy* e : pairwise_) {
+                current_ = e;
+                e->add_pairwise(blo.positions(), blo.velocities(), bhi.positions(), bhi.velocities(), psi);
+              }
+              if (!psi.allFinite()) throw std::runtime_error("returned a non-finite pairwise energy");
+            } catch (...) {
+              cache.abandon(*claim.block);
+              throw;
+            }
+            cache.publish(*claim.block);
+          } else {
+            reused += entries;
           }
-          if (!psi.allFinite()) throw std::runtime_error("returned a non-finite pairwise energy");
-          evaluations += static_cast<int64_t>(w.count[ua]) * w.count[ub];
+          w.mf.couple_external(lo, hi, claim.block->psi);
+          evaluations += entries;
         }
     }
 
@@ -260,14 +308,90 @@ class GrfPredictive final : public Controller {
     report.candidates = total;
     report.iterations = r.sweeps;
     report.energy_evaluations = evaluations;
-    return w.u.col(w.offset[0] + best);
+    report.reused_evaluations = reused;
+    return w.blocks[0]->controls().col(best);
   }
 
- private:
+  // Fills member h's block: its heuristic from its first `nn` neighbours in
+  // w.neighbours (variants kSampled, kHeldInput) or the given one (kFiltered),
+  // its candidates (sampled; its last input; or the first `given` columns of
+  // w.fu), the predicted states at t + H with the candidate held for H,
+  // exactly one plant step of length H (velocity scaled to v_max, position
+  // moved with the acceleration actually applied, as the simulator does), and
+  // the unary energies (obstacles perceived at t, dynamic ones moved by H v;
+  // reference x_r(t + H)). Computed in the workspace's scratch, then published.
+  void compute_member(const Observation& obs, int h, int nn, Variant variant, int given, const ReferenceSample& ref_now,
+                      const ReferenceSample& ref_pred, Vec3 u_g, Vec3 u_avoid, MemberBlock& block, CliqueCache& cache) {
+    Workspace& w = ws_;
+    const Agent& a = obs.clique[static_cast<size_t>(h)];
+    const Limits& lim = obs.limits;
+    const double h_pred = horizon_;
+    if (variant != kFiltered) {
+      const HeuristicInput hin{a, std::span<const RobotState>(w.neighbours.data(), static_cast<size_t>(nn)), ref_now, lim};
+      HeuristicSum sum;
+      for (const auto& e : energies_) {
+        current_ = e.get();
+        e->add_heuristic(hin, sum);
+      }
+      u_g = sum.total;
+      u_avoid = sum.avoidance;
+    }
+    int n = 0;
+    if (variant == kSampled) {
+      // A guard column right after the block catches a sampler that writes
+      // past its capacity (the buffer has one spare column for it).
+      current_ = sampler_.get();
+      w.su.col(capacity_).setConstant(kGuard);
+      n = sampler_->sample(u_g, lim.u_max, w.su.leftCols(capacity_));
+      if (!(w.su.col(capacity_).array() == kGuard).all())
+        throw std::logic_error("grf_predictive: sampler '" + sampler_->type_name() +
+                               "' wrote past its candidate buffer (capacity " + std::to_string(capacity_) + " columns)");
+      if (n < 1 || n > capacity_)
+        throw std::logic_error("grf_predictive: sampler '" + sampler_->type_name() + "' wrote " + std::to_string(n) +
+                               " candidates (capacity " + std::to_string(capacity_) + ")");
+    } else if (variant == kHeldInput) {
+      w.su.col(0) = a.u_prev;
+      n = 1;
+    } else {
+      n = given;
+      w.su.leftCols(n) = w.fu.leftCols(n);
+    }
+    for (int m = 0; m < n; ++m) {
+      const Vec3 u = w.su.col(m);
+      Vec3 v = a.state.v + h_pred * u;
+      const double vn = v.norm();
+      if (vn > lim.v_max) v *= lim.v_max / vn;
+      // Without saturation p + H v + H^2/2 u.
+      w.sv.col(m) = v;
+      w.sp.col(m) = a.state.p + 0.5 * h_pred * (a.state.v + v);
+    }
+    size_t obst = 0;
+    for (const BetaPoint& b : a.obstacles) {
+      BetaPoint moved = b;
+      if (b.dynamic) moved.p = b.p + h_pred * b.v;
+      w.obstacles[obst++] = moved;
+    }
+    const UnaryInput uin{a, std::span<const BetaPoint>(w.obstacles.data(), obst), ref_pred, h_pred, u_g, u_avoid, lim};
+    auto phi = w.sphi.head(n);
+    phi.setZero();
+    const auto p = w.sp.leftCols(n);
+    const auto v = w.sv.leftCols(n);
+    for (const auto& e : energies_) {
+      current_ = e.get();
+      e->add_unary(uin, p, v, phi);
+      if (!phi.allFinite()) throw std::runtime_error("returned a non-finite unary energy");
+    }
+    current_ = nullptr;
+    cache.publish(block, u_g, u_avoid, n, w.su.data(), w.sp.data(), w.sv.data(), w.sphi.data());
+  }
+
   struct Workspace {
-    Eigen::Matrix3Xd u, p, v;  // candidates and predicted states, members' blocks side by side
-    std::vector<int> offset, count;
-    std::vector<Vec3> u_g, u_avoid;
+    Eigen::Matrix3Xd su, sp, sv;  // one member's candidates and predicted states (scratch; su has a guard column)
+    Eigen::VectorXd sphi;         // its unary energies
+    Eigen::Matrix3Xd fu;          // robot i's candidates through the safety filter
+    std::vector<int> order, count;
+    std::vector<int32_t> neighbour_keys;
+    std::vector<const MemberBlock*> blocks;
     std::vector<RobotState> neighbours;
     std::vector<BetaPoint> obstacles;
     std::vector<char> near;  // c x c
@@ -276,25 +400,29 @@ class GrfPredictive final : public Controller {
 
     void prepare(const Observation& obs, int capacity) {
       const size_t c = obs.clique.size();
-      grow(u, static_cast<Eigen::Index>(c) * capacity + 1);  // + the guard column
-      grow(p, static_cast<Eigen::Index>(c) * capacity);
-      grow(v, static_cast<Eigen::Index>(c) * capacity);
-      grow(offset, c);
+      grow(su, capacity + 1);
+      grow(sp, capacity);
+      grow(sv, capacity);
+      if (sphi.size() < capacity) sphi.resize(capacity);
+      grow(fu, capacity + 1);
+      grow(order, c);
       grow(count, c);
-      grow(u_g, c);
-      grow(u_avoid, c);
+      grow(neighbour_keys, c);
+      grow(blocks, c);
       grow(neighbours, c);
       grow(near, c * c);
       grow(clearance, static_cast<size_t>(capacity));
+      // One member's obstacles at a time, but sized for the whole clique's: the
+      // headroom keeps a later, more crowded step from allocating.
       size_t n_obst = 0;
       for (const Agent& a : obs.clique) n_obst += a.obstacles.size();
       grow(obstacles, n_obst);
     }
   };
 
-  // Drops robot i's candidates (columns [off, off + n) of the workspace) whose
-  // held-input path over the filter horizon, integrated like the plant with
-  // the observation's dt, comes within the safety distance + margin of a
+  // Drops robot i's candidates (the first n columns of w.fu) whose held-input
+  // path over the filter horizon, integrated like the plant with the
+  // observation's dt, comes within the safety distance + margin of a
   // constant-velocity prediction of a clique neighbour (2 r_c), a static
   // beta-point (r_c) or a dynamic obstacle (r_c + r_beta). Survivors keep
   // their order. If none survives: fallback uniform replaces the set by the
@@ -302,43 +430,49 @@ class GrfPredictive final : public Controller {
   // -u_max v/|v| (when |v| > 0) and filters it; best_sampled does neither.
   // If still none survives, the one of largest clearance (lowest index on
   // ties) among the last set examined is kept alone. Returns the new count.
-  int safety_filter(const Observation& obs, int off, int n) {
+  int safety_filter(const Observation& obs, int n) {
     Workspace& w = ws_;
-    for (int m = 0; m < n; ++m) w.clearance[static_cast<size_t>(m)] = clearance(obs, w.u.col(off + m));
-    int kept = keep_passing(off, n);
+    for (int m = 0; m < n; ++m) w.clearance[static_cast<size_t>(m)] = clearance(obs, w.fu.col(m));
+    int kept = keep_passing(n);
     if (kept == 0 && fallback_ == Fallback::kUniform) {
-      w.u.col(off + capacity_ - 1).setConstant(kGuard);
-      n = sampler_->sample(Vec3::Zero(), obs.limits.u_max, w.u.middleCols(off, capacity_ - 1));
-      if (!(w.u.col(off + capacity_ - 1).array() == kGuard).all())
+      current_ = sampler_.get();
+      w.fu.col(capacity_ - 1).setConstant(kGuard);
+      n = sampler_->sample(Vec3::Zero(), obs.limits.u_max, w.fu.leftCols(capacity_ - 1));
+      if (!(w.fu.col(capacity_ - 1).array() == kGuard).all())
         throw std::logic_error("grf_predictive: sampler '" + sampler_->type_name() +
                                "' wrote past its candidate buffer (capacity " + std::to_string(capacity_ - 1) +
                                " columns)");
-      for (int m = 0; m < n; ++m) w.clearance[static_cast<size_t>(m)] = clearance(obs, w.u.col(off + m));
-      kept = keep_passing(off, n);
+      if (n < 1 || n > capacity_ - 1)
+        throw std::logic_error("grf_predictive: sampler '" + sampler_->type_name() + "' wrote " + std::to_string(n) +
+                               " candidates (capacity " + std::to_string(capacity_ - 1) + ")");
+      current_ = nullptr;
+      for (int m = 0; m < n; ++m) w.clearance[static_cast<size_t>(m)] = clearance(obs, w.fu.col(m));
+      kept = keep_passing(n);
     } else if (kept == 0 && fallback_ == Fallback::kBraking) {
       const Vec3& v = obs.clique[0].state.v;
       const double s = v.norm();
       if (s > 1e-9) {
-        w.u.col(off + n) = (-obs.limits.u_max / s) * v;
-        w.clearance[static_cast<size_t>(n)] = clearance(obs, w.u.col(off + n));
-        kept = keep_passing(off, ++n);
+        w.fu.col(n) = (-obs.limits.u_max / s) * v;
+        w.clearance[static_cast<size_t>(n)] = clearance(obs, w.fu.col(n));
+        kept = keep_passing(++n);
       }
     }
     if (kept > 0) return kept;
     int best = 0;
     for (int m = 1; m < n; ++m)
       if (w.clearance[static_cast<size_t>(m)] > w.clearance[static_cast<size_t>(best)]) best = m;
-    w.u.col(off) = w.u.col(off + best);
+    w.fu.col(0) = w.fu.col(best);
     return 1;
   }
 
-  // Moves the candidates [off, off + n) whose clearance passes the margin to
-  // the front, in order, and returns how many; none passing leaves all as is.
-  int keep_passing(int off, int n) {
+  // Moves the candidates among the first n columns of w.fu whose clearance
+  // passes the margin to the front, in order, and returns how many; none
+  // passing leaves all as is.
+  int keep_passing(int n) {
     Workspace& w = ws_;
     int kept = 0;
     for (int m = 0; m < n; ++m)
-      if (w.clearance[static_cast<size_t>(m)] >= filter_margin_) w.u.col(off + kept++) = w.u.col(off + m);
+      if (w.clearance[static_cast<size_t>(m)] >= filter_margin_) w.fu.col(kept++) = w.fu.col(m);
     return kept;
   }
 
@@ -386,6 +520,9 @@ class GrfPredictive final : public Controller {
   double filter_horizon_ = 0.5;
   double filter_margin_ = 0.03;
   int capacity_ = 1;
+  std::shared_ptr<CliqueCache> shared_;  // the group's, when share_cliques
+  CliqueCache private_;                  // this robot's own, reset for every call
+  uint64_t private_snapshot_ = 0;
   const Plugin* current_ = nullptr;  // the nested plugin being called, for fault messages
   static constexpr double kGuard = 1.2345678901234567e300;  // no control is ever this large
   Workspace ws_;

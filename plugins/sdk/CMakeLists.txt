@@ -1,7 +1,7 @@
 # The plugin SDK: code plugins share but the host never uses — box and
-# cylinder shapes, polylines, and the mean-field solver. A static library with
+# cylinder shapes, polylines, the mean-field solver and the clique cache. A static library with
 # hidden visibility, so each plugin keeps its one exported symbol.
-add_library(gibbsflock_sdk STATIC src/geometry.cpp src/mean_field.cpp)
+add_library(gibbsflock_sdk STATIC src/clique_cache.cpp src/geometry.cpp src/mean_field.cpp)
 add_library(gibbsflock::sdk ALIAS gibbsflock_sdk)
 set_target_properties(gibbsflock_sdk PROPERTIES
   EXPORT_NAME sdk

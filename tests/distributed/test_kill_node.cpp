@@ -69,7 +69,9 @@ TEST(KillNode, LockstepDoorsGoesOnWithoutTheKilledRobot) {
     }
   EXPECT_EQ(m["collision_events"], 0) << m["collisions"].dump();
   for (const auto& r : m["robots"])
-    if (r["id"] != 1) EXPECT_LT(r["final_goal_distance"].get<double>(), 0.75) << r["id"];
+    if (r["id"] != 1) {
+      EXPECT_LT(r["final_goal_distance"].get<double>(), 0.75) << r["id"];
+    }
   const auto rows = trajectory(dir);
   expect_stopped_from(rows, 1, 31.5);  // 0.3 m/s at 0.4 m/s^2: at rest within 0.75 s
   for (int id : {0, 2, 3, 4, 5, 6, 7}) EXPECT_GT(distance_moved(rows, id, 30.0, 80.0), 5.0) << id;

@@ -18,9 +18,16 @@ void expect_identical(const std::string& scene_args, int domain) {
   EXPECT_TRUE(ta == read(b + "/trajectory.csv")) << "trajectory.csv differs: " << scene_args;
   EXPECT_EQ(read(a + "/config.yaml"), read(b + "/config.yaml"));
   EXPECT_EQ(read(a + "/scene.json"), read(b + "/scene.json"));
-  const auto ma = metrics(a), mb = metrics(b);
+  auto ma = metrics(a), mb = metrics(b);
+  // Each node computes its robot alone, so nothing is shared between robots:
+  // the same controls from the unshared path (docs/architecture.md).
+  EXPECT_EQ(mb["controller_stats"]["reused_evaluation_share"].get<double>(), 0.0);
+  ma["controller_stats"].erase("reused_evaluation_share");
+  mb["controller_stats"].erase("reused_evaluation_share");
   for (const char* k : {"overall", "collisions", "success", "robots", "controller_stats"})
-    if (ma.contains(k)) EXPECT_EQ(ma[k], mb[k]) << k;
+    if (ma.contains(k)) {
+      EXPECT_EQ(ma[k], mb[k]) << k;
+    }
   const auto& t = mb["transport"];
   EXPECT_EQ(t["name"], "dds");
   EXPECT_EQ(t["mode"], "lockstep");

@@ -9,6 +9,7 @@
 // object keeps its library loaded.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,7 +19,7 @@
 
 // Bumped on any change to an interface header, a struct that crosses the
 // boundary or the manifest layout. Exact match required.
-#define GIBBSFLOCK_PLUGIN_ABI_VERSION 3u  // 2: ParamType::Strings; 3: Agent/BetaPoint age
+#define GIBBSFLOCK_PLUGIN_ABI_VERSION 4u  // 2: ParamType::Strings; 3: Agent/BetaPoint age; 4: snapshot, group_shared
 
 #define GIBBSFLOCK_STR2(x) #x
 #define GIBBSFLOCK_STR(x) GIBBSFLOCK_STR2(x)
@@ -121,6 +122,12 @@ class BuildContext {
   virtual const SceneInfo& scene() const = 0;
   // Builds a nested plugin (a controller's sampler or energies).
   virtual Owned<Plugin> create_plugin(const PluginEntry& entry) const = 0;
+  // One object per (group, key), shared by every plugin that asks for it while
+  // the group is built (e.g. a cache the robots of a group fill together within
+  // one step). `make` runs on the first request only. The host never looks
+  // inside; the plugins own its thread safety.
+  virtual std::shared_ptr<void> group_shared(const std::string& key,
+                                             const std::function<std::shared_ptr<void>()>& make) const = 0;
 
   template <class I>
   Owned<I> create(const PluginEntry& entry) const {

@@ -69,10 +69,13 @@ class HostBuildContext : public BuildContext {
   HostBuildContext(const Registry& registry, SceneInfo scene) : registry_(registry), scene_(std::move(scene)) {}
   const SceneInfo& scene() const override { return scene_; }
   Owned<Plugin> create_plugin(const PluginEntry& entry) const override;
+  std::shared_ptr<void> group_shared(const std::string& key,
+                                     const std::function<std::shared_ptr<void>()>& make) const override;
 
  private:
   const Registry& registry_;
   SceneInfo scene_;
+  mutable std::map<std::string, std::shared_ptr<void>> shared_;
 };
 
 }  // namespace gibbsflock

@@ -123,7 +123,8 @@ class Simulation {
   Controller& controller(int i) const { return *controllers_[static_cast<size_t>(i)]; }
 
   // Computes robot i's control from the last perception without changing the
-  // state (benchmarks; step() does the real thing for every robot).
+  // state, as a robot alone would: no work shared with the group (benchmarks;
+  // step() does the real thing for every robot).
   Vec3 compute_control(int i, ControlReport& report);
 
   // Runs perception on the current state (step() does this itself).
@@ -233,7 +234,8 @@ class Simulation {
   int64_t metric_samples_ = 0;
   int64_t control_steps_ = 0;
   double sum_compute_ = 0.0, sum_control_wall_ = 0.0;
-  int64_t sum_candidates_ = 0, sum_iterations_ = 0, sum_energy_ = 0, max_iterations_ = 0;
+  int64_t sum_candidates_ = 0, sum_iterations_ = 0, sum_energy_ = 0, sum_reused_ = 0, max_iterations_ = 0;
+  uint64_t snapshot_ = 0;  // counts perceptions; Observation::snapshot when sensing is exact
 };
 
 }  // namespace gibbsflock

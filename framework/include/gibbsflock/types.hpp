@@ -61,13 +61,20 @@ struct Observation {
   // clique[0] is the robot itself, the rest its same-group neighbours within r_s.
   std::span<const Agent> clique;
   const Reference* reference = nullptr;  // the group's reference, queried at any time
+  // Non-zero when perception is exact and this call belongs to one synchronous
+  // step: then every observer of the step gets the same Agent data for the same
+  // robot id, and equal snapshots mean the same world. Controllers may share
+  // work between the robots of a group under it. 0: share nothing (imperfect
+  // sensing, one robot on its own, a hand-made observation).
+  uint64_t snapshot = 0;
 };
 
 // Counters a controller reports for one control step (for metrics and benchmarks).
 struct ControlReport {
   int64_t candidates = 0;        // candidate controls evaluated (all clique members)
   int64_t iterations = 0;        // mean-field sweeps
-  int64_t energy_evaluations = 0;  // unary entries + pairwise matrix entries computed
+  int64_t energy_evaluations = 0;  // unary entries + pairwise matrix entries of the clique model
+  int64_t reused_evaluations = 0;  // of those, taken from work another robot of the group did this step
 };
 
 }  // namespace gibbsflock

@@ -68,6 +68,21 @@ int MeanField::pair_index(int h, int j) const {
 }
 
 int MeanField::couple(int a, int b) {
+  const int k = add_pair(a, b);
+  Pair& p = pairs_[static_cast<size_t>(k)];
+  p.offset = pair_data_.size();
+  pair_data_.resize(p.offset + static_cast<size_t>(labels(a)) * static_cast<size_t>(labels(b)), 0.0);
+  return k;
+}
+
+int MeanField::couple_external(int a, int b, const double* psi) {
+  if (psi == nullptr) throw std::invalid_argument("MeanField::couple_external: no matrix");
+  const int k = add_pair(a, b);
+  pairs_[static_cast<size_t>(k)].external = psi;
+  return k;
+}
+
+int MeanField::add_pair(int a, int b) {
   const int c = members();
   if (a < 0 || b < 0 || a >= c || b >= c || a == b)
     throw std::invalid_argument("MeanField::couple: bad pair (" + std::to_string(a) + ", " +
@@ -78,8 +93,6 @@ int MeanField::couple(int a, int b) {
   Pair p;
   p.a = a;
   p.b = b;
-  p.offset = pair_data_.size();
-  pair_data_.resize(p.offset + static_cast<size_t>(labels(a)) * static_cast<size_t>(labels(b)), 0.0);
   const int k = static_cast<int>(pairs_.size());
   pairs_.push_back(p);
   pair_of_[static_cast<size_t>(a) * static_cast<size_t>(c) + static_cast<size_t>(b)] = k;
@@ -89,10 +102,13 @@ int MeanField::couple(int a, int b) {
 
 Eigen::Map<Eigen::MatrixXd> MeanField::pairwise(int pair) {
   const Pair& p = pairs_[static_cast<size_t>(pair)];
+  if (p.external != nullptr)
+    throw std::logic_error("MeanField::pairwise: pair " + std::to_string(pair) + " uses an external matrix (read-only)");
   return {pair_data_.data() + p.offset, labels(p.a), labels(p.b)};
 }
 Eigen::Map<const Eigen::MatrixXd> MeanField::pairwise(int pair) const {
   const Pair& p = pairs_[static_cast<size_t>(pair)];
+  if (p.external != nullptr) return {p.external, labels(p.a), labels(p.b)};
   return {pair_data_.data() + p.offset, labels(p.a), labels(p.b)};
 }
 

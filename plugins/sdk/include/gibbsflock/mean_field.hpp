@@ -58,6 +58,10 @@ class MeanField {
   // zero. Coupling the same unordered pair twice throws std::invalid_argument.
   // A matrix map obtained earlier may be invalidated by a later couple().
   int couple(int a, int b);
+  // Couples a and b with a matrix kept elsewhere (M_a x M_b, column-major),
+  // which must stay unchanged until the problem is reset; it is never copied.
+  // pairwise(pair) of such a pair is read-only (the writable one throws).
+  int couple_external(int a, int b, const double* psi);
   Eigen::Map<Eigen::MatrixXd> pairwise(int pair);
   Eigen::Map<const Eigen::MatrixXd> pairwise(int pair) const;
   int pair_first(int pair) const { return pairs_[static_cast<size_t>(pair)].a; }
@@ -93,7 +97,9 @@ class MeanField {
   struct Pair {
     int a = 0, b = 0;
     size_t offset = 0;  // into pair_data_, column-major M_a x M_b
+    const double* external = nullptr;  // or the caller's matrix
   };
+  int add_pair(int a, int b);
   // out = Psi * x (transpose=false) or Psi^T * x, with 0 * inf = 0 and NaN -> +inf.
   static void product(const Eigen::Map<const Eigen::MatrixXd>& psi, bool transpose,
                       const Eigen::Map<const Eigen::VectorXd>& x, Eigen::Map<Eigen::VectorXd> out);

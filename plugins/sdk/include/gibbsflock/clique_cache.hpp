@@ -1,0 +1,141 @@
+// The per-step store of clique work a predictive controller can share between
+// the robots of a group (issue 5, "shared clique work").
+//
+// A member block is what a controller computes for one clique member: its
+// heuristic input, candidate controls, predicted states and unary energies.
+// It is keyed by (robot id, variant, ids of the neighbours it was computed
+// from): within one exact-perception step (Observation::snapshot) those fix
+// every input, so every clique holding the same key would compute the same
+// numbers. A pair block is the pairwise energy matrix of two member blocks.
+// Whoever claims a key first computes it and publishes it; the others wait for
+// it (a claim never waits while holding an unfinished block, so there is no
+// cycle) and reuse it.
+//
+// Identity with the unshared computation holds by construction: a controller
+// on its own uses a private cache of the same class, reset for every call, so
+// both paths run the same code on data at the same alignment (every array
+// starts on a 64-byte boundary, because Eigen's vectorised kernels peel to
+// alignment and would otherwise round the first entries differently).
+//
+// Storage is chunked: blocks and arrays keep their addresses for the whole
+// step, and a new step reuses the memory of the last one, so steady steps do
+// not allocate.
+#pragma once
+#include <Eigen/Core>
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <span>
+#include <vector>
+
+#include "gibbsflock/types.hpp"
+
+namespace gibbsflock {
+
+struct MemberBlock {
+  int32_t id = -1;
+  int32_t variant = 0;
+  Vec3 u_g = Vec3::Zero();
+  Vec3 u_avoid = Vec3::Zero();
+  int count = 0;
+  double* u = nullptr;    // 3 x count, column-major
+  double* p = nullptr;    // 3 x count
+  double* v = nullptr;    // 3 x count
+  double* phi = nullptr;  // count
+
+  Eigen::Map<const Eigen::Matrix3Xd> controls() const { return {u, 3, count}; }
+  Eigen::Map<const Eigen::Matrix3Xd> positions() const { return {p, 3, count}; }
+  Eigen::Map<const Eigen::Matrix3Xd> velocities() const { return {v, 3, count}; }
+  Eigen::Map<const Eigen::VectorXd> unary() const { return {phi, count}; }
+
+ private:
+  friend class CliqueCache;
+  size_t key_offset = 0;  // neighbour ids in the cache's key pool
+  int key_length = 0;
+  std::atomic<int> state{0};  // 0 being computed, 1 ready, 2 failed
+};
+
+struct PairBlock {
+  const MemberBlock* a = nullptr;
+  const MemberBlock* b = nullptr;
+  double* psi = nullptr;  // a->count x b->count, column-major
+
+  Eigen::Map<Eigen::MatrixXd> matrix() { return {psi, a->count, b->count}; }
+  Eigen::Map<const Eigen::MatrixXd> matrix() const { return {psi, a->count, b->count}; }
+
+ private:
+  friend class CliqueCache;
+  std::atomic<int> state{0};
+};
+
+// Thrown by a claim whose block another robot's computation abandoned: the
+// caller redoes its whole computation without sharing, which reproduces (and
+// reports) the fault itself.
+struct SharedWorkFailed {};
+
+class CliqueCache {
+ public:
+  template <class Block>
+  struct Claim {
+    Block* block = nullptr;
+    bool compute = false;  // the caller must fill the block, then publish() or abandon() it
+  };
+
+  CliqueCache();
+  ~CliqueCache();
+  CliqueCache(const CliqueCache&) = delete;
+  CliqueCache& operator=(const CliqueCache&) = delete;
+
+  // Drops every block if `snapshot` differs from the current one. Every call
+  // of one step passes the same snapshot; calls of two steps never overlap.
+  // Returns the member block of the key, waiting if someone else computes it.
+  // With compute = true the block has its key and nothing else.
+  Claim<MemberBlock> claim_member(uint64_t snapshot, int32_t id, int32_t variant, std::span<const int32_t> neighbours);
+  // Stores `count` candidates with their predicted states and unary energies
+  // (the arrays are copied) and marks the block ready.
+  void publish(MemberBlock& block, const Vec3& u_g, const Vec3& u_avoid, int count, const double* u, const double* p,
+               const double* v, const double* phi);
+  void abandon(MemberBlock& block);
+
+  // The pair block of two published member blocks (a first). With compute =
+  // true its matrix is allocated (a->count x b->count, uninitialised).
+  Claim<PairBlock> claim_pair(uint64_t snapshot, const MemberBlock& a, const MemberBlock& b);
+  void publish(PairBlock& block);
+  void abandon(PairBlock& block);
+
+  // Blocks made since the current snapshot began (for tests and statistics).
+  int member_blocks() const;
+  int pair_blocks() const;
+
+  // Rounds a count of doubles up to whole 64-byte lines.
+  static size_t padded(size_t doubles) { return (doubles + 7) & ~size_t{7}; }
+
+ private:
+  void begin(uint64_t snapshot);  // under the lock
+  double* allocate(size_t doubles);  // under the lock; 64-byte aligned, stable for the step
+  void add_chunk(size_t doubles);
+  template <class Block>
+  Claim<Block> wait(Block* b);
+
+  mutable std::mutex mutex_;
+  uint64_t snapshot_ = 0;
+  bool started_ = false;
+  std::deque<MemberBlock> members_;
+  std::deque<PairBlock> pairs_;
+  size_t members_used_ = 0, pairs_used_ = 0;
+  std::vector<int32_t> keys_;         // neighbour ids of every member block, side by side
+  std::vector<int32_t> member_slots_;  // open addressing: index into members_ or -1
+  std::vector<int32_t> pair_slots_;
+  struct Chunk {
+    std::unique_ptr<double[]> memory;
+    double* base = nullptr;  // 64-byte aligned
+    size_t size = 0;         // doubles usable from base
+  };
+  std::vector<Chunk> chunks_;
+  size_t chunk_ = 0, cursor_ = 0;  // next free double: chunks_[chunk_].base + cursor_
+};
+
+}  // namespace gibbsflock

@@ -1,0 +1,219 @@
+// The per-step store of shared clique work (see clique_cache.hpp).
+#include "gibbsflock/clique_cache.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <thread>
+
+namespace gibbsflock {
+namespace {
+
+uint64_t mix(uint64_t h, uint64_t x) {
+  h ^= x + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+  h ^= h >> 31;
+  h *= 0xBF58476D1CE4E5B9ULL;
+  return h ^ (h >> 29);
+}
+
+uint64_t member_hash(int32_t id, int32_t variant, std::span<const int32_t> neighbours) {
+  uint64_t h = mix(mix(0x51ED27, static_cast<uint32_t>(id)), static_cast<uint32_t>(variant));
+  for (int32_t j : neighbours) h = mix(h, static_cast<uint32_t>(j));
+  return mix(h, neighbours.size());
+}
+
+uint64_t pair_hash(const MemberBlock* a, const MemberBlock* b) {
+  return mix(mix(0xC0FFEE, reinterpret_cast<uintptr_t>(a)), reinterpret_cast<uintptr_t>(b));
+}
+
+// Slots hold block indices; the table is kept at most half full.
+void grow_table(std::vector<int32_t>& slots, size_t used) {
+  size_t want = 64;
+  while (want < 2 * (used + 1)) want *= 2;
+  if (slots.size() < want) slots.assign(want, -1);
+}
+
+}  // namespace
+
+CliqueCache::CliqueCache() = default;
+CliqueCache::~CliqueCache() = default;
+
+void CliqueCache::begin(uint64_t snapshot) {
+  if (started_ && snapshot == snapshot_) return;
+  started_ = true;
+  snapshot_ = snapshot;
+  members_used_ = pairs_used_ = 0;
+  keys_.clear();
+  std::fill(member_slots_.begin(), member_slots_.end(), -1);
+  std::fill(pair_slots_.begin(), pair_slots_.end(), -1);
+  chunk_ = cursor_ = 0;
+}
+
+void CliqueCache::add_chunk(size_t doubles) {
+  Chunk c;
+  c.size = std::max<size_t>(padded(doubles), 1 << 14);
+  c.memory.reset(new double[c.size + 8]);
+  const uintptr_t raw = reinterpret_cast<uintptr_t>(c.memory.get());
+  c.base = reinterpret_cast<double*>((raw + 63) & ~uintptr_t{63});
+  chunks_.push_back(std::move(c));
+}
+
+double* CliqueCache::allocate(size_t doubles) {
+  doubles = padded(doubles);
+  while (chunk_ < chunks_.size() && cursor_ + doubles > chunks_[chunk_].size) {
+    ++chunk_;
+    cursor_ = 0;
+  }
+  if (chunk_ == chunks_.size()) {
+    // Geometric growth: a step needing more than any step before allocates
+    // once, not once per block.
+    size_t total = 0;
+    for (const Chunk& c : chunks_) total += c.size;
+    add_chunk(std::max(doubles, total));
+    cursor_ = 0;
+  }
+  double* out = chunks_[chunk_].base + cursor_;
+  cursor_ += doubles;
+  return out;
+}
+
+template <class Block>
+CliqueCache::Claim<Block> CliqueCache::wait(Block* b) {
+  // Someone else is computing it: that is a few microseconds of work, and the
+  // computing thread never waits on us.
+  int s;
+  while ((s = b->state.load(std::memory_order_acquire)) == 0) std::this_thread::yield();
+  if (s == 2) throw SharedWorkFailed{};
+  return {b, false};
+}
+
+CliqueCache::Claim<MemberBlock> CliqueCache::claim_member(uint64_t snapshot, int32_t id, int32_t variant,
+                                                          std::span<const int32_t> neighbours) {
+  MemberBlock* found = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    begin(snapshot);
+    grow_table(member_slots_, members_used_);
+    const size_t mask = member_slots_.size() - 1;
+    size_t slot = member_hash(id, variant, neighbours) & mask;
+    for (;; slot = (slot + 1) & mask) {
+      const int32_t k = member_slots_[slot];
+      if (k < 0) break;
+      MemberBlock& b = members_[static_cast<size_t>(k)];
+      if (b.id == id && b.variant == variant && b.key_length == static_cast<int>(neighbours.size()) &&
+          std::equal(neighbours.begin(), neighbours.end(), keys_.begin() + static_cast<std::ptrdiff_t>(b.key_offset))) {
+        found = &b;
+        break;
+      }
+    }
+    if (found == nullptr) {
+      // Storage grows by doubling, so a later step allocates only if it needs
+      // more than twice what the busiest step before it needed.
+      if (members_used_ == members_.size())
+        for (size_t k = std::max<size_t>(16, members_.size()); k > 0; --k) members_.emplace_back();
+      MemberBlock& b = members_[members_used_];
+      member_slots_[slot] = static_cast<int32_t>(members_used_++);
+      b.id = id;
+      b.variant = variant;
+      b.key_offset = keys_.size();
+      b.key_length = static_cast<int>(neighbours.size());
+      if (keys_.size() + neighbours.size() > keys_.capacity()) keys_.reserve(2 * (keys_.size() + neighbours.size()) + 64);
+      keys_.insert(keys_.end(), neighbours.begin(), neighbours.end());
+      b.count = 0;
+      b.u = b.p = b.v = b.phi = nullptr;
+      b.state.store(0, std::memory_order_relaxed);
+      // Keep the table at most half full; a rehash happens only when a step
+      // holds more blocks than any step before.
+      if (2 * (members_used_ + 1) > member_slots_.size()) {
+        member_slots_.assign(member_slots_.size() * 2, -1);
+        const size_t m2 = member_slots_.size() - 1;
+        for (size_t k = 0; k < members_used_; ++k) {
+          const MemberBlock& e = members_[k];
+          size_t s = member_hash(e.id, e.variant,
+                                 std::span<const int32_t>(keys_.data() + e.key_offset, static_cast<size_t>(e.key_length))) &
+                     m2;
+          while (member_slots_[s] >= 0) s = (s + 1) & m2;
+          member_slots_[s] = static_cast<int32_t>(k);
+        }
+      }
+      return {&b, true};
+    }
+  }
+  return wait(found);
+}
+
+void CliqueCache::publish(MemberBlock& b, const Vec3& u_g, const Vec3& u_avoid, int count, const double* u,
+                          const double* p, const double* v, const double* phi) {
+  const size_t n3 = 3 * static_cast<size_t>(count);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    b.u = allocate(n3);
+    b.p = allocate(n3);
+    b.v = allocate(n3);
+    b.phi = allocate(static_cast<size_t>(count));
+  }
+  b.u_g = u_g;
+  b.u_avoid = u_avoid;
+  b.count = count;
+  std::memcpy(b.u, u, n3 * sizeof(double));
+  std::memcpy(b.p, p, n3 * sizeof(double));
+  std::memcpy(b.v, v, n3 * sizeof(double));
+  std::memcpy(b.phi, phi, static_cast<size_t>(count) * sizeof(double));
+  b.state.store(1, std::memory_order_release);
+}
+
+void CliqueCache::abandon(MemberBlock& b) { b.state.store(2, std::memory_order_release); }
+
+CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const MemberBlock& a, const MemberBlock& b) {
+  PairBlock* found = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    begin(snapshot);
+    grow_table(pair_slots_, pairs_used_);
+    const size_t mask = pair_slots_.size() - 1;
+    size_t slot = pair_hash(&a, &b) & mask;
+    for (;; slot = (slot + 1) & mask) {
+      const int32_t k = pair_slots_[slot];
+      if (k < 0) break;
+      PairBlock& e = pairs_[static_cast<size_t>(k)];
+      if (e.a == &a && e.b == &b) {
+        found = &e;
+        break;
+      }
+    }
+    if (found == nullptr) {
+      if (pairs_used_ == pairs_.size())
+        for (size_t k = std::max<size_t>(16, pairs_.size()); k > 0; --k) pairs_.emplace_back();
+      PairBlock& e = pairs_[pairs_used_];
+      pair_slots_[slot] = static_cast<int32_t>(pairs_used_++);
+      e.a = &a;
+      e.b = &b;
+      e.psi = allocate(static_cast<size_t>(a.count) * static_cast<size_t>(b.count));
+      e.state.store(0, std::memory_order_relaxed);
+      if (2 * (pairs_used_ + 1) > pair_slots_.size()) {
+        pair_slots_.assign(pair_slots_.size() * 2, -1);
+        const size_t m2 = pair_slots_.size() - 1;
+        for (size_t k = 0; k < pairs_used_; ++k) {
+          size_t s = pair_hash(pairs_[k].a, pairs_[k].b) & m2;
+          while (pair_slots_[s] >= 0) s = (s + 1) & m2;
+          pair_slots_[s] = static_cast<int32_t>(k);
+        }
+      }
+      return {&e, true};
+    }
+  }
+  return wait(found);
+}
+
+void CliqueCache::publish(PairBlock& b) { b.state.store(1, std::memory_order_release); }
+void CliqueCache::abandon(PairBlock& b) { b.state.store(2, std::memory_order_release); }
+
+int CliqueCache::member_blocks() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return static_cast<int>(members_used_);
+}
+int CliqueCache::pair_blocks() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return static_cast<int>(pairs_used_);
+}
+
+}  // namespace gibbsflock

@@ -1,0 +1,193 @@
+// The per-step store of shared clique work (plugins/sdk clique_cache.hpp):
+// keys, one computation per key under threads, reset per snapshot, failure
+// propagation and the alignment the identity argument relies on.
+#include "gibbsflock/clique_cache.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+#include "support/alloc_counter.hpp"
+
+using namespace gibbsflock;
+
+namespace {
+
+// Publishes a block of n candidates whose entries encode (tag, index).
+void fill(CliqueCache& cache, MemberBlock& b, int n, double tag) {
+  std::vector<double> u(3 * static_cast<size_t>(n)), p(u.size()), v(u.size()), phi(static_cast<size_t>(n));
+  for (size_t k = 0; k < u.size(); ++k) {
+    u[k] = tag + static_cast<double>(k);
+    p[k] = tag + 1000.0 + static_cast<double>(k);
+    v[k] = tag + 2000.0 + static_cast<double>(k);
+  }
+  for (size_t k = 0; k < phi.size(); ++k) phi[k] = tag + 3000.0 + static_cast<double>(k);
+  cache.publish(b, Vec3(tag, 0, 0), Vec3(0, tag, 0), n, u.data(), p.data(), v.data(), phi.data());
+}
+
+bool aligned64(const void* p) { return reinterpret_cast<uintptr_t>(p) % 64 == 0; }
+
+}  // namespace
+
+TEST(CliqueCache, SameKeyIsComputedOnceAndReused) {
+  CliqueCache cache;
+  const std::vector<int32_t> nb{2, 5};
+  auto first = cache.claim_member(7, 3, 0, nb);
+  ASSERT_TRUE(first.compute);
+  EXPECT_EQ(first.block->id, 3);
+  fill(cache, *first.block, 4, 10.0);
+  auto again = cache.claim_member(7, 3, 0, nb);
+  EXPECT_FALSE(again.compute);
+  EXPECT_EQ(again.block, first.block);
+  EXPECT_EQ(again.block->count, 4);
+  EXPECT_EQ(again.block->u_g, Vec3(10.0, 0, 0));
+  EXPECT_EQ(again.block->u_avoid, Vec3(0, 10.0, 0));
+  EXPECT_EQ(again.block->controls()(2, 3), 10.0 + 11.0);
+  EXPECT_EQ(again.block->positions()(0, 1), 10.0 + 1000.0 + 3.0);
+  EXPECT_EQ(again.block->velocities()(1, 0), 10.0 + 2000.0 + 1.0);
+  EXPECT_EQ(again.block->unary()(3), 10.0 + 3003.0);
+  // Any part of the key that differs is another block.
+  for (auto other : {cache.claim_member(7, 4, 0, nb), cache.claim_member(7, 3, 1, nb),
+                     cache.claim_member(7, 3, 0, std::vector<int32_t>{2}),
+                     cache.claim_member(7, 3, 0, std::vector<int32_t>{2, 6}),
+                     cache.claim_member(7, 3, 0, std::vector<int32_t>{})}) {
+    EXPECT_TRUE(other.compute);
+    EXPECT_NE(other.block, first.block);
+    fill(cache, *other.block, 1, 0.0);
+  }
+  EXPECT_EQ(cache.member_blocks(), 6);
+}
+
+TEST(CliqueCache, NewSnapshotStartsEmpty) {
+  CliqueCache cache;
+  auto a = cache.claim_member(1, 0, 0, {});
+  fill(cache, *a.block, 2, 1.0);
+  EXPECT_FALSE(cache.claim_member(1, 0, 0, {}).compute);
+  auto b = cache.claim_member(2, 0, 0, {});
+  EXPECT_TRUE(b.compute);
+  EXPECT_EQ(cache.member_blocks(), 1);
+  fill(cache, *b.block, 2, 2.0);
+  EXPECT_EQ(cache.claim_member(2, 0, 0, {}).block->u_g.x(), 2.0);
+}
+
+TEST(CliqueCache, PairsAreKeyedByOrderedMemberBlocks) {
+  CliqueCache cache;
+  auto a = cache.claim_member(1, 0, 0, {});
+  fill(cache, *a.block, 3, 0.0);
+  auto b = cache.claim_member(1, 1, 0, {});
+  fill(cache, *b.block, 2, 0.0);
+  auto ab = cache.claim_pair(1, *a.block, *b.block);
+  ASSERT_TRUE(ab.compute);
+  EXPECT_EQ(ab.block->matrix().rows(), 3);
+  EXPECT_EQ(ab.block->matrix().cols(), 2);
+  ab.block->matrix().setConstant(4.5);
+  cache.publish(*ab.block);
+  auto again = cache.claim_pair(1, *a.block, *b.block);
+  EXPECT_FALSE(again.compute);
+  EXPECT_EQ(again.block, ab.block);
+  EXPECT_EQ(std::as_const(*again.block).matrix()(2, 1), 4.5);
+  auto ba = cache.claim_pair(1, *b.block, *a.block);  // the other orientation is another matrix
+  EXPECT_TRUE(ba.compute);
+  cache.publish(*ba.block);
+  EXPECT_EQ(cache.pair_blocks(), 2);
+}
+
+TEST(CliqueCache, ArraysStartOn64ByteLines) {
+  CliqueCache cache;
+  for (int n : {1, 3, 7, 13}) {
+    auto c = cache.claim_member(5, n, 0, {});
+    fill(cache, *c.block, n, 0.0);
+    EXPECT_TRUE(aligned64(c.block->u) && aligned64(c.block->p) && aligned64(c.block->v) && aligned64(c.block->phi)) << n;
+  }
+  auto a = cache.claim_member(5, 1, 0, {});
+  auto b = cache.claim_member(5, 3, 0, {});
+  auto pair = cache.claim_pair(5, *a.block, *b.block);
+  EXPECT_TRUE(aligned64(pair.block->psi));
+  cache.publish(*pair.block);
+}
+
+TEST(CliqueCache, ConcurrentClaimsComputeEachKeyOnce) {
+  CliqueCache cache;
+  constexpr int kThreads = 4, kKeys = 50;
+  for (uint64_t snapshot = 1; snapshot <= 20; ++snapshot) {
+    std::atomic<int> computed{0}, wrong{0};
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kThreads; ++t)
+      threads.emplace_back([&, t] {
+        for (int k = 0; k < kKeys; ++k) {
+          const int key = (k + t * 7) % kKeys;  // the threads meet on every key in another order
+          auto c = cache.claim_member(snapshot, key, 0, std::vector<int32_t>{key + 1});
+          if (c.compute) {
+            ++computed;
+            std::this_thread::yield();  // give the others time to find it unfinished
+            fill(cache, *c.block, 1 + key % 5, static_cast<double>(key));
+          }
+          if (c.block->count != 1 + key % 5 || c.block->u_g.x() != key) ++wrong;
+        }
+      });
+    for (auto& th : threads) th.join();
+    EXPECT_EQ(computed.load(), kKeys) << "snapshot " << snapshot;
+    EXPECT_EQ(wrong.load(), 0) << "snapshot " << snapshot;
+    EXPECT_EQ(cache.member_blocks(), kKeys);
+  }
+}
+
+TEST(CliqueCache, AbandonedBlockMakesWaitersRedoAlone) {
+  CliqueCache cache;
+  auto owner = cache.claim_member(1, 0, 0, {});
+  ASSERT_TRUE(owner.compute);
+  std::atomic<bool> threw{false};
+  std::thread waiter([&] {
+    try {
+      cache.claim_member(1, 0, 0, {});
+    } catch (const SharedWorkFailed&) {
+      threw = true;
+    }
+  });
+  cache.abandon(*owner.block);
+  waiter.join();
+  EXPECT_TRUE(threw.load());
+  EXPECT_THROW(cache.claim_member(1, 0, 0, {}), SharedWorkFailed);
+  EXPECT_TRUE(cache.claim_member(2, 0, 0, {}).compute);  // the next step starts clean
+}
+
+TEST(CliqueCache, RepeatedStepDoesNotAllocate) {
+  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  CliqueCache cache;
+  std::vector<double> data(3 * 40, 1.0);
+  auto step = [&](uint64_t snapshot) {
+    std::vector<MemberBlock*> blocks;
+    for (int i = 0; i < 30; ++i) {
+      const int32_t nb[] = {i + 1, i + 2, i + 3};
+      auto c = cache.claim_member(snapshot, i, 0, nb);
+      cache.publish(*c.block, Vec3::Zero(), Vec3::Zero(), 40, data.data(), data.data(), data.data(), data.data());
+      blocks.push_back(c.block);
+    }
+    for (int i = 0; i + 1 < 30; ++i) cache.publish(*cache.claim_pair(snapshot, *blocks[i], *blocks[i + 1]).block);
+  };
+  step(1);
+  long n = 0;
+  {
+    std::vector<MemberBlock*> reserve_outside;  // the test's own vector allocates; count only the cache
+    reserve_outside.reserve(30);
+    alloc_probe::Scope scope;
+    for (uint64_t s = 2; s < 6; ++s) {
+      for (int i = 0; i < 30; ++i) {
+        const int32_t nb[] = {i + 1, i + 2, i + 3};
+        auto c = cache.claim_member(s, i, 0, nb);
+        cache.publish(*c.block, Vec3::Zero(), Vec3::Zero(), 40, data.data(), data.data(), data.data(), data.data());
+        reserve_outside.push_back(c.block);
+      }
+      for (int i = 0; i + 1 < 30; ++i)
+        cache.publish(*cache.claim_pair(s, *reserve_outside[static_cast<size_t>(i)],
+                                        *reserve_outside[static_cast<size_t>(i) + 1])
+                           .block);
+      reserve_outside.clear();
+    }
+    n = scope.count();
+  }
+  EXPECT_EQ(n, 0);
+}
