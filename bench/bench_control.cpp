@@ -23,9 +23,11 @@ Registry& registry() {
   return *r;
 }
 
-std::unique_ptr<Simulation> doors_at(const std::string& preset, double t, const std::string& scene = "doors") {
+std::unique_ptr<Simulation> doors_at(const std::string& preset, double t, const std::string& scene = "doors",
+                                     bool share = true) {
   SceneOptions o;
   o.controller = preset;
+  if (!share) o.overrides = {parse_override("groups.*.controller.share_cliques=false")};
   const LoadedScene s = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/" + scene + ".yaml", o, registry());
   auto sim = std::make_unique<Simulation>(s, registry(), 1);
   while (sim->time() < t - 1e-9) sim->step();
@@ -79,6 +81,28 @@ void BM_DoorsStep(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(steps) * sim->dt(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DoorsStep)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+
+// The same for the two GRF presets with share_cliques: false (every robot
+// computes its whole clique alone): the ratio to BM_DoorsStep is what the
+// shared clique work saves.
+void BM_DoorsStepUnshared(benchmark::State& state) {
+  const std::string preset = kPresets[state.range(0)];
+  auto sim = doors_at(preset, 0.0, "doors", false);
+  int64_t steps = 0;
+  for (auto _ : state) {
+    if (sim->time() >= 40.0) {
+      state.PauseTiming();
+      sim = doors_at(preset, 0.0, "doors", false);
+      state.ResumeTiming();
+    }
+    sim->step();
+    ++steps;
+  }
+  state.SetLabel(preset + " unshared");
+  state.counters["real_time_factor"] =
+      benchmark::Counter(static_cast<double>(steps) * sim->dt(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DoorsStepUnshared)->DenseRange(0, 1)->Unit(benchmark::kMicrosecond);
 
 // A whole step of the scaling scene with N robots (grf_heuristic), after 10 s
 // of flight; time per robot-step is the figure to compare across N.

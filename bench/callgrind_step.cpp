@@ -6,7 +6,9 @@
 // eight robots on one thread (step: perception, controls with shared clique
 // work as configured, integration). The instruction count divided by REPEATS
 // is the cost of one step; unlike wall time it is the same on a busy machine.
-// PATH=VALUE overrides like --set (e.g. groups.*.controller.share_cliques=false).
+// PATH=VALUE overrides like --set (e.g. groups.*.controller.share_cliques=false);
+// scene=NAME flies scenarios/NAME.yaml instead of doors (e.g. scene=scale
+// groups.flock.count=256; PRESET "" keeps the scene's controllers).
 #include <valgrind/callgrind.h>
 
 #include <cstdio>
@@ -30,11 +32,19 @@ int main(int argc, char** argv) {
   Registry reg;
   reg.load_directories(Registry::default_search_path({}));
   SceneOptions o;
-  o.controller = preset;
-  for (int k = 4; k < argc; ++k) o.overrides.push_back(parse_override(argv[k]));
-  const LoadedScene s = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/doors.yaml", o, reg);
+  if (!preset.empty()) o.controller = preset;
+  std::string scene = "doors";
+  for (int k = 4; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a.rfind("scene=", 0) == 0)
+      scene = a.substr(6);
+    else
+      o.overrides.push_back(parse_override(a));
+  }
+  const LoadedScene s = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/" + scene + ".yaml", o, reg);
   Simulation sim(s, reg, 1);
-  while (sim.time() < 28.0 - 1e-9) sim.step();
+  const double t0 = scene == "doors" ? 28.0 : 10.0;  // doors: the groups meet; others: after the start
+  while (sim.time() < t0 - 1e-9) sim.step();
   sim.sense();
   int robot = 0;
   for (int i = 0; i < sim.robot_count(); ++i)
@@ -45,8 +55,8 @@ int main(int argc, char** argv) {
     CALLGRIND_START_INSTRUMENTATION;
     for (int k = 0; k < repeats; ++k) sim.step();
     CALLGRIND_STOP_INSTRUMENTATION;
-    std::printf("%s: %d whole steps of %d robots from t = 28 s (x %g)\n", preset.c_str(), repeats, sim.robot_count(),
-                sim.states()[0].p.x());
+    std::printf("%s %s: %d whole steps of %d robots from t = %g s (x %g)\n", scene.c_str(), preset.c_str(), repeats,
+                sim.robot_count(), t0, sim.states()[0].p.x());
     return 0;
   }
   CALLGRIND_START_INSTRUMENTATION;

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "gibbsflock/mean_field.hpp"
@@ -329,6 +330,34 @@ TEST(MeanField, SweepCapAndConvergenceFlag) {
   const MeanFieldResult loose = mf.solve({2.0, 50});  // every change is below 2
   EXPECT_EQ(loose.sweeps, 1);
   EXPECT_TRUE(loose.converged);
+}
+
+TEST(MeanField, ExternalPairMatricesSolveLikeCopiedOnes) {
+  // couple_external reads the caller's matrix in place (shared clique work):
+  // the same sweeps and beliefs as a copied matrix, and it stays read-only.
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const RandomProblem r = random_problem(rng, 5, 6, 1.5, 0.7);
+    MeanField copied, external;
+    load(copied, r);
+    external.reset(r.labels);
+    for (size_t h = 0; h < r.labels.size(); ++h) external.unary(static_cast<int>(h)) = r.unary[h];
+    for (const auto& p : r.pairs) external.couple_external(p.a, p.b, p.psi.data());
+    const MeanFieldResult a = copied.solve(), b = external.solve();
+    EXPECT_EQ(a.sweeps, b.sweeps);
+    for (int h = 0; h < copied.members(); ++h) {
+      EXPECT_LT((copied.belief(h) - external.belief(h)).cwiseAbs().maxCoeff(), 1e-12) << trial << " " << h;
+    }
+    EXPECT_NEAR(copied.free_energy(), external.free_energy(), 1e-9);
+    if (!r.pairs.empty()) {
+      EXPECT_THROW(external.pairwise(0), std::logic_error);
+      EXPECT_EQ(std::as_const(external).pairwise(0).data(), r.pairs[0].psi.data());
+    }
+  }
+  MeanField mf;
+  const std::vector<int> two{2, 2};
+  mf.reset(two);
+  EXPECT_THROW(mf.couple_external(0, 1, nullptr), std::invalid_argument);
 }
 
 TEST(MeanField, RejectsBadStructure) {
