@@ -345,7 +345,8 @@ int main(int argc, char** argv) {
   std::string cmp_tuned;
   compare->add_option("--controllers", cmp_controllers, "comma-separated presets, e.g. grf_heuristic,olfati_saber");
   compare->add_option("--tuned", cmp_tuned, "comma-separated `gibbsflock tune` folders: adds each tuned preset "
-                                            "(e.g. grf_heuristic_tuned) beside its default");
+                                            "(e.g. grf_heuristic_tuned; two tunes of one controller are told apart "
+                                            "by their folder's name) beside its default");
   compare->add_option("--seeds", cmp_seeds, "seeds, e.g. 1-10 or 1,3,5 (default 1)");
   compare->add_option("--out", cmp_out, "comparison folder (default results/compare-<scene>)");
   compare->add_option("--threads", cmp_parallel, "runs in parallel (each run single-threaded)")->check(CLI::PositiveNumber);
@@ -661,7 +662,8 @@ int main(int argc, char** argv) {
 
     if (*compare) {
       auto controllers = split_list(cmp_controllers);
-      if (!cmp_tuned.empty()) tuning::add_tuned_controllers(split_list(cmp_tuned), controllers);
+      tuning::TunedComparison tuned;
+      if (!cmp_tuned.empty()) tuned = tuning::add_tuned_controllers(split_list(cmp_tuned), controllers);
       if (controllers.empty()) throw ConfigError(SourceLoc{"--controllers", 0, 0}, "", "no controller given");
       for (size_t a = 0; a < controllers.size(); ++a)
         for (size_t b = a + 1; b < controllers.size(); ++b)
@@ -675,7 +677,10 @@ int main(int argc, char** argv) {
           SceneArgs a = cmp_args;
           a.controller = c;
           a.seed = static_cast<int64_t>(seed);
-          BatchJob job{load_scene(a.file, scene_options(a), registry), ""};
+          SceneOptions o = scene_options(a);
+          o.preset_files = tuned.preset_files;
+          if (const auto g = tuned.group_controllers.find(c); g != tuned.group_controllers.end()) o.group_controllers = g->second;
+          BatchJob job{load_scene(a.file, o, registry), ""};
           scene_name = job.scene.params.get_string("name");
           jobs.push_back(std::move(job));
         }
@@ -694,6 +699,8 @@ int main(int argc, char** argv) {
           in.dirs.back().push_back(rel);
         }
       }
+      if (!cmp_quiet)
+        for (const auto& [label, file] : tuned.sources) std::cerr << "compare: " << label << " = " << file << "\n";
       const auto results = run_batch(jobs, registry, cmp_parallel, cmp_force, batch_progress(cmp_quiet));
       k = 0;
       for (size_t c = 0; c < controllers.size(); ++c) {

@@ -108,7 +108,8 @@ std::vector<std::string> preset_dirs(const std::string& scene_dir) {
   return dirs;
 }
 
-void substitute_presets(ConfigNode& root, const std::string& scene_dir, std::vector<std::string>& used) {
+void substitute_presets(ConfigNode& root, const std::string& scene_dir, const std::map<std::string, std::string>& files,
+                        std::vector<std::string>& used) {
   ConfigNode* groups = root.get("groups");
   if (!groups || !groups->is_seq()) return;
   for (auto& g : groups->items) {
@@ -116,7 +117,8 @@ void substitute_presets(ConfigNode& root, const std::string& scene_dir, std::vec
     ConfigNode* c = g.get("controller");
     if (!c || !c->is_scalar()) continue;
     const std::string name = c->scalar;
-    const std::string file = find_preset(name, scene_dir);
+    const auto given = files.find(name);
+    const std::string file = given != files.end() ? given->second : find_preset(name, scene_dir);
     if (file.empty()) {
       const auto known = known_presets(scene_dir);
       std::string msg = "unknown controller preset '" + name + "'";
@@ -230,21 +232,34 @@ LoadedScene finish(ConfigNode tree, const std::string& file, const std::string& 
   out.file = file;
   out.dir = dir;
   if (!tree.is_map()) throw ConfigError(tree.loc, "", "a scene must be a YAML mapping");
-  if (!options.controller.empty()) {
+  if (!options.controller.empty() || !options.group_controllers.empty()) {
     ConfigNode* groups = tree.get("groups");
+    std::set<std::string> seen;
     if (groups && groups->is_seq())
       for (auto& g : groups->items) {
         if (!g.is_map()) continue;
+        std::string preset = options.controller;
+        if (const ConfigNode* n = g.get("name"); n && n->is_scalar()) {
+          if (const auto it = options.group_controllers.find(n->scalar); it != options.group_controllers.end()) {
+            preset = it->second;
+            seen.insert(n->scalar);
+          }
+        }
+        if (preset.empty()) continue;
         ConfigNode name;
         name.kind = ConfigNode::Kind::Scalar;
-        name.scalar = options.controller;
-        name.loc = SourceLoc{"--controller " + options.controller, 0, 0};
+        name.scalar = preset;
+        name.loc = SourceLoc{"--controller " + preset, 0, 0};
         g.set("controller", name, name.loc);
       }
+    for (const auto& [group, preset] : options.group_controllers)
+      if (!seen.count(group))
+        throw ConfigError(SourceLoc{"--controller " + preset, 0, 0}, "groups",
+                          "the scene has no group named '" + group + "' (preset " + preset + " is for it)");
   }
-  substitute_presets(tree, dir, out.presets_used);
+  substitute_presets(tree, dir, options.preset_files, out.presets_used);
   for (const auto& o : options.overrides) apply_override(tree, o);
-  substitute_presets(tree, dir, out.presets_used);
+  substitute_presets(tree, dir, options.preset_files, out.presets_used);
   if (options.seed) {
     ConfigNode seed;
     seed.kind = ConfigNode::Kind::Scalar;

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -404,6 +406,7 @@ int run_tune(const TuneOptions& opt, Registry& registry) {
   for (size_t i = 0; i < setup.space.size(); ++i)
     header += "# " + setup.space.dims[i].path + ": " + format_double(setup.space.dims[i].start) + " -> " +
               setup.space.dims[i].format(setup.space.to_physical(best_u)[i]) + "\n";
+  json group_presets = json::array();  // which tuned preset each group runs (compare --tuned reads it)
   if (groups && groups->is_seq() && !groups->items.empty()) {
     std::string first;
     for (size_t gi = 0; gi < groups->items.size(); ++gi) {
@@ -411,19 +414,55 @@ int run_tune(const TuneOptions& opt, Registry& registry) {
       if (!c) continue;
       validate_plugin(*c, "controller", registry, "controller");
       const std::string yaml = emit_config_yaml(*c);
+      const ConfigNode* n = groups->items[gi].get("name");
+      const std::string g = n && n->is_scalar() ? n->scalar : std::to_string(gi);
       if (gi == 0) {
         first = yaml;
         presets.emplace_back(tuned_name + ".yaml", header + yaml);
+        group_presets.push_back({{"group", g}, {"preset", tuned_name}});
       } else if (yaml != first) {
-        const ConfigNode* n = groups->items[gi].get("name");
-        const std::string g = n && n->is_scalar() ? n->scalar : std::to_string(gi);
         presets.emplace_back(tuned_name + "_" + g + ".yaml", header + "# (group " + g + ": differs from the first group)\n" + yaml);
+        group_presets.push_back({{"group", g}, {"preset", tuned_name + "_" + g}});
+      } else {
+        group_presets.push_back({{"group", g}, {"preset", tuned_name}});
       }
     }
   }
   fs::create_directories(out / "controllers", ec);
   for (const auto& [file, yaml] : presets) write_file_atomic((out / "controllers" / file).string(), yaml);
   if (presets.size() > 1) doc["preset"]["per_group"] = true;
+  doc["preset"]["groups"] = group_presets;
+  // Did every group start from the preset `base_name`? Not when the tune ran the scene's own
+  // controllers (no --controller, no `preset:` in the space) and the groups' controllers differ, nor
+  // when a --set gave a group another controller: then no single default exists to set beside the
+  // tuned preset, and compare --tuned refuses.
+  bool default_uniform = !controller.empty();
+  bool set_replaces_controller = false;  // e.g. --set groups.orange.controller=olfati_saber
+  for (const auto& ov : setup.base.overrides) {
+    const std::string& p = ov.path;
+    const auto a = p.find('.'), b = a == std::string::npos ? a : p.find('.', a + 1);
+    if (p.compare(0, a, "groups") == 0 && b != std::string::npos && p.substr(b + 1) == "controller") set_replaces_controller = true;
+  }
+  if (set_replaces_controller) {
+    default_uniform = false;
+  } else if (!default_uniform) {
+    try {
+      SceneOptions ob = setup.base;
+      ob.controller = base_name;
+      const LoadedScene plain = load_scene(opt.scene, ob, registry);
+      const ConfigNode* pg = plain.tree.get("groups");
+      const ConfigNode* sg = scene.tree.get("groups");
+      default_uniform = pg && sg && pg->is_seq() && sg->is_seq() && pg->items.size() == sg->items.size();
+      for (size_t gi = 0; default_uniform && gi < sg->items.size(); ++gi) {
+        const ConfigNode* a = sg->items[gi].get("controller");
+        const ConfigNode* b = pg->items[gi].get("controller");
+        default_uniform = a && b && emit_config_yaml(*a) == emit_config_yaml(*b);
+      }
+    } catch (const ConfigError&) {
+      default_uniform = false;  // base_name is no preset (inline controllers)
+    }
+  }
+  doc["preset"]["default_uniform"] = default_uniform;
 
   // --- tuning.json, report.md, figure ----------------------------------------------------
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -487,39 +526,103 @@ int run_tune(const TuneOptions& opt, Registry& registry) {
   return 0;
 }
 
-void add_tuned_controllers(const std::vector<std::string>& dirs, std::vector<std::string>& controllers) {
-  std::string path;
+namespace {
+
+// A folder name made fit for a label (labels name result folders and table columns).
+std::string plain_label(const std::string& s) {
+  std::string r;
+  for (char c : s) r += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.') ? c : '_';
+  while (!r.empty() && (r[0] == '.' || r[0] == '-')) r.erase(0, 1);
+  return r.empty() ? std::string("tune") : r;
+}
+
+}  // namespace
+
+TunedComparison add_tuned_controllers(const std::vector<std::string>& dirs, std::vector<std::string>& controllers) {
+  struct Tuned {
+    std::string dir, base, name, label;
+    std::vector<std::pair<std::string, std::string>> groups;  // (group, preset) where it is not `name`
+  };
+  std::vector<Tuned> tuned;
   for (const auto& d : dirs) {
+    const SourceLoc where{"--tuned " + d, 0, 0};
     const fs::path j = fs::path(d) / "tuning.json";
     std::error_code ec;
     if (!fs::is_regular_file(j, ec))
-      throw ConfigError(SourceLoc{"--tuned " + d, 0, 0}, "", "no tuning.json in " + d + " (a folder written by `gibbsflock tune`)");
+      throw ConfigError(where, "", "no tuning.json in " + d + " (a folder written by `gibbsflock tune`)");
     json doc;
     try {
       doc = json::parse(read_text(j.string()));
     } catch (const std::exception& e) {
       throw ConfigError(SourceLoc{j.string(), 0, 0}, "", std::string("cannot read: ") + e.what());
     }
-    const std::string base = doc.at("preset").at("base").get<std::string>();
-    const std::string name = doc.at("preset").at("name").get<std::string>();
-    const fs::path dir = fs::absolute(fs::path(d) / "controllers").lexically_normal();
-    if (!fs::is_regular_file(dir / (name + ".yaml"), ec))
-      throw ConfigError(SourceLoc{"--tuned " + d, 0, 0}, "", "the tuned preset " + (dir / (name + ".yaml")).string() +
-                                                             " is missing (did the tune finish?)");
-    if (!path.empty()) path += ':';
-    path += dir.string();
-    // Side by side: the tuned preset right after its default (added when missing).
-    auto it = std::find(controllers.begin(), controllers.end(), base);
+    Tuned t;
+    t.dir = fs::absolute(fs::path(d) / "controllers").lexically_normal().string();
+    try {
+      const json& p = doc.at("preset");
+      t.base = p.at("base").get<std::string>();
+      t.name = p.at("name").get<std::string>();
+      if (!p.value("default_uniform", true))
+        throw ConfigError(where, "", "the tune's groups did not all start from one controller (the scene's own "
+                                     "controllers differ between groups, or a --set replaced a group's controller), so there "
+                                     "is no single default to compare the tuned presets with; tune with --controller PRESET "
+                                     "(or a space with `preset:`), or run the presets by hand with --set "
+                                     "groups.NAME.controller=PRESET");
+      if (p.contains("groups")) {
+        for (const auto& g : p.at("groups")) {
+          const std::string preset = g.at("preset").get<std::string>();
+          if (preset != t.name) t.groups.emplace_back(g.at("group").get<std::string>(), preset);
+        }
+      } else if (p.value("per_group", false)) {
+        throw ConfigError(where, "", "the tune wrote one preset per group, but its tuning.json (from an older gibbsflock) "
+                                     "does not say which group runs which; re-run the tune");
+      }
+    } catch (const json::exception& e) {
+      throw ConfigError(SourceLoc{j.string(), 0, 0}, "preset", std::string("not a tuning.json of `gibbsflock tune`: ") + e.what());
+    }
+    for (const std::string& preset : [&] {
+           std::vector<std::string> all{t.name};
+           for (const auto& g : t.groups) all.push_back(g.second);
+           return all;
+         }())
+      if (!fs::is_regular_file(fs::path(t.dir) / (preset + ".yaml"), ec))
+        throw ConfigError(where, "", "the tuned preset " + (fs::path(t.dir) / (preset + ".yaml")).string() +
+                                         " is missing (did the tune finish?)");
+    tuned.push_back(std::move(t));
+  }
+  // Labels: the tuned preset's name, unless two folders tune the same controller (or the name is
+  // already listed); then the name plus the folder's name, plus a number if that still clashes.
+  std::set<std::string> taken(controllers.begin(), controllers.end());
+  for (const auto& t : tuned) taken.insert(t.base);
+  for (auto& t : tuned) {
+    const size_t same = std::count_if(tuned.begin(), tuned.end(), [&](const Tuned& o) { return o.name == t.name; });
+    std::string label = t.name;
+    if (same > 1 || taken.count(label)) label = t.name + "_" + plain_label(fs::path(t.dir).parent_path().filename().string());
+    const std::string stem = label;
+    for (int k = 2; taken.count(label); ++k) label = stem + "_" + std::to_string(k);
+    taken.insert(label);
+    t.label = label;
+  }
+  TunedComparison out;
+  for (const auto& t : tuned) {
+    out.preset_files[t.label] = (fs::path(t.dir) / (t.name + ".yaml")).string();
+    for (const auto& [group, preset] : t.groups) {
+      const std::string key = t.label + "@" + group;  // not a name a preset file or a label can have
+      out.preset_files[key] = (fs::path(t.dir) / (preset + ".yaml")).string();
+      out.group_controllers[t.label][group] = key;
+    }
+    out.sources[t.label] = out.preset_files[t.label];
+    // Side by side: the tuned preset right after its default (added when missing) and its other tunes.
+    auto it = std::find(controllers.begin(), controllers.end(), t.base);
     if (it == controllers.end()) {
-      controllers.push_back(base);
+      controllers.push_back(t.base);
       it = controllers.end() - 1;
     }
     ++it;
-    while (it != controllers.end() && it->rfind(base + "_tuned", 0) == 0) ++it;
-    controllers.insert(it, name);
+    while (it != controllers.end() && it->rfind(t.base + "_tuned", 0) == 0) ++it;
+    controllers.insert(it, t.label);
   }
-  if (const char* env = std::getenv("GIBBSFLOCK_PRESET_PATH"); env && *env) path += std::string(":") + env;
-  setenv("GIBBSFLOCK_PRESET_PATH", path.c_str(), 1);
+  return out;
 }
 
 }  // namespace gibbsflock::tuning

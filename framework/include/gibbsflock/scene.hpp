@@ -1,6 +1,7 @@
 // A scene: the YAML file, its presets and overrides, validated against the
 // host's scene schema and the plugins' declarations.
 #pragma once
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,6 +18,11 @@ struct SceneOptions {
   std::vector<Override> overrides;      // --set, applied in order after presets
   std::optional<uint64_t> seed;         // --seed
   bool allow_libraries = true;          // honour `library:` keys (off for untrusted input, e.g. fuzzing)
+  // Preset name -> file, looked up before the preset folders (compare --tuned: two tunes of
+  // one controller each name their own `<controller>_tuned.yaml` under a distinct name).
+  std::map<std::string, std::string> preset_files;
+  // Group name -> preset for that group instead of `controller` (a tune's per-group presets).
+  std::map<std::string, std::string> group_controllers;
 };
 
 // The host's own declarations: top-level keys and group records.

@@ -2,6 +2,7 @@
 // points of the tuning library (the CLI only parses options and calls these).
 #pragma once
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -37,10 +38,18 @@ struct TuneOptions {
 // Throws ConfigError (bad input), OutputError (folder) or run errors.
 int run_tune(const TuneOptions& options, Registry& registry);
 
-// `compare --tuned DIR,...`: makes each DIR/controllers/ searchable for presets
-// (GIBBSFLOCK_PRESET_PATH) and adds, for each DIR, its default controller (when
-// missing) and its tuned preset (e.g. grf_heuristic_tuned) to `controllers`.
-void add_tuned_controllers(const std::vector<std::string>& dirs, std::vector<std::string>& controllers);
+// `compare --tuned DIR,...`: adds, for each DIR, its default controller (when missing) and a
+// label for its tuned preset to `controllers`, right after the default. The label is the preset's
+// name (e.g. grf_heuristic_tuned); when two folders tune the same controller it is the name plus
+// the folder's name (vasarhelyi_tuned_tune-va). Throws ConfigError for a folder that is not a
+// finished tune, or whose groups started from different controllers.
+struct TunedComparison {
+  std::map<std::string, std::string> preset_files;        // label (and label@group) -> preset file: SceneOptions::preset_files
+  // label -> (group -> preset key): SceneOptions::group_controllers, for a tune that wrote one preset per group
+  std::map<std::string, std::map<std::string, std::string>> group_controllers;
+  std::map<std::string, std::string> sources;             // label -> its preset file, for the user
+};
+TunedComparison add_tuned_controllers(const std::vector<std::string>& dirs, std::vector<std::string>& controllers);
 
 // Where the shipped spaces, objectives and the figure script live ("" if not found).
 std::string find_tuning_file(const std::string& sub, const std::string& name_or_path);
