@@ -3,7 +3,7 @@
 # agents for walls, and the reference tracking gain. r_cluster = r_s stays fixed.
 # 8 parameters (the space had 12): CRS2's population is 10 (n + 1), 90 instead
 # of 130, which leaves more of a 400-evaluation budget for the search itself
-# (with 12, the 400-evaluation tune reached only 80 % held-out success).
+# (with 12, 2 of 10 tuner seeds gave a preset that fails held-out seeds; docs/tuning.md).
 # Dropped (left at the preset's values); each only shapes the alignment slack, which
 # C_frict alone can switch off, and among the 500 best points of the 2000-evaluation tune:
 #   v_frict: spread over 0.01-0.33 of [0.01, 0.6], so irrelevant
