@@ -104,8 +104,10 @@ void BM_DoorsStepUnshared(benchmark::State& state) {
 }
 BENCHMARK(BM_DoorsStepUnshared)->DenseRange(0, 1)->Unit(benchmark::kMicrosecond);
 
-// A whole step of the scaling scene with N robots (grf_heuristic), after 10 s
-// of flight; time per robot-step is the figure to compare across N.
+// A whole step of the scaling scene with N robots (grf_heuristic): the 100
+// steps from t = 10 s to 15 s, the same stretch of flight for every N (a
+// free iteration count would fly the small flocks much further, past the
+// pillars); time per robot-step is the figure to compare across N.
 void BM_ScaleStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
@@ -128,6 +130,7 @@ void BM_ScaleStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ScaleStep)
     ->ArgsProduct({{8, 64, 256, 1000}, {1, 2}})
+    ->Iterations(100)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

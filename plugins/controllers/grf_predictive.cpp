@@ -396,6 +396,7 @@ class GrfPredictive final : public Controller {
     std::vector<BetaPoint> obstacles;
     std::vector<char> near;  // c x c
     std::vector<double> clearance;
+    std::vector<int> threat_robots, threat_obstacles;  // indices the safety filter checks
     MeanField mf;
 
     void prepare(const Observation& obs, int capacity) {
@@ -412,11 +413,13 @@ class GrfPredictive final : public Controller {
       grow(neighbours, c);
       grow(near, c * c);
       grow(clearance, static_cast<size_t>(capacity));
+      if (threat_robots.capacity() < c) threat_robots.reserve(c);
       // One member's obstacles at a time, but sized for the whole clique's: the
       // headroom keeps a later, more crowded step from allocating.
       size_t n_obst = 0;
       for (const Agent& a : obs.clique) n_obst += a.obstacles.size();
       grow(obstacles, n_obst);
+      if (threat_obstacles.capacity() < n_obst) threat_obstacles.reserve(n_obst);
     }
   };
 
@@ -432,6 +435,7 @@ class GrfPredictive final : public Controller {
   // ties) among the last set examined is kept alone. Returns the new count.
   int safety_filter(const Observation& obs, int n) {
     Workspace& w = ws_;
+    select_threats(obs);
     for (int m = 0; m < n; ++m) w.clearance[static_cast<size_t>(m)] = clearance(obs, w.fu.col(m));
     int kept = keep_passing(n);
     if (kept == 0 && fallback_ == Fallback::kUniform) {
@@ -481,11 +485,47 @@ class GrfPredictive final : public Controller {
   // observation's dt), against constant-velocity predictions of the clique
   // neighbours (2 r_c) and dynamic obstacles (r_c + r_beta) and the static
   // beta-points (r_c).
-  double clearance(const Observation& obs, const Vec3& u) const {
+  int filter_steps(const Observation& obs) const {
+    const double dt = obs.dt > 0.0 ? obs.dt : 0.05;
+    return std::max(1, static_cast<int>(std::ceil(filter_horizon_ / dt - 1e-9)));
+  }
+
+  // The neighbours and obstacles that could bring some candidate's path
+  // within the margin. Robot i moves at most T max(v_max, |v|) in the filter
+  // horizon T, a neighbour or moving obstacle T |v_o|; whatever starts farther
+  // apart than that plus the safety distance and the margin (and 1e-9 m for
+  // rounding) passes every candidate, so leaving it out changes no decision:
+  // a passing candidate still passes, and a failing one's clearance (what the
+  // fallback ranks) is a minimum over threats only. It saves most of the work.
+  void select_threats(const Observation& obs) {
+    Workspace& w = ws_;
     const Agent& self = obs.clique[0];
     const Limits& lim = obs.limits;
     const double dt = obs.dt > 0.0 ? obs.dt : 0.05;
-    const int steps = std::max(1, static_cast<int>(std::ceil(filter_horizon_ / dt - 1e-9)));
+    const double reach = filter_steps(obs) * dt;
+    const double own = reach * std::max(lim.v_max, self.state.v.norm()) * (1.0 + 1e-12);
+    const double slack = filter_margin_ + 1e-9;
+    w.threat_robots.clear();
+    w.threat_obstacles.clear();
+    for (size_t j = 1; j < obs.clique.size(); ++j) {
+      const RobotState& o = obs.clique[j].state;
+      if ((self.state.p - o.p).norm() - own - reach * o.v.norm() - 2.0 * lim.radius < slack)
+        w.threat_robots.push_back(static_cast<int>(j));
+    }
+    for (size_t k = 0; k < self.obstacles.size(); ++k) {
+      const BetaPoint& b = self.obstacles[k];
+      const double safe = b.dynamic ? lim.radius + b.radius : lim.radius;
+      const double moves = b.dynamic ? reach * b.v.norm() : 0.0;
+      if ((self.state.p - b.p).norm() - own - moves - safe < slack) w.threat_obstacles.push_back(static_cast<int>(k));
+    }
+  }
+
+  double clearance(const Observation& obs, const Vec3& u) const {
+    const Workspace& w = ws_;
+    const Agent& self = obs.clique[0];
+    const Limits& lim = obs.limits;
+    const double dt = obs.dt > 0.0 ? obs.dt : 0.05;
+    const int steps = filter_steps(obs);
     Vec3 p = self.state.p, v = self.state.v;
     double c = std::numeric_limits<double>::infinity();
     for (int k = 1; k <= steps; ++k) {
@@ -495,11 +535,12 @@ class GrfPredictive final : public Controller {
       p += 0.5 * dt * (v + vn);
       v = vn;
       const double tau = k * dt;
-      for (size_t j = 1; j < obs.clique.size(); ++j) {
-        const RobotState& o = obs.clique[j].state;
+      for (int j : w.threat_robots) {
+        const RobotState& o = obs.clique[static_cast<size_t>(j)].state;
         c = std::min(c, (p - (o.p + tau * o.v)).norm() - 2.0 * lim.radius);
       }
-      for (const BetaPoint& b : self.obstacles) {
+      for (int kb : w.threat_obstacles) {
+        const BetaPoint& b = self.obstacles[static_cast<size_t>(kb)];
         const Vec3 q = b.dynamic ? Vec3(b.p + tau * b.v) : b.p;
         const double safe = b.dynamic ? lim.radius + b.radius : lim.radius;
         c = std::min(c, (p - q).norm() - safe);

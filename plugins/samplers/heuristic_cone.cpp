@@ -83,6 +83,7 @@ class HeuristicConeSampler final : public Sampler {
     n_u_ = static_cast<int>(p.get_int("n_u"));
     include_zero_ = p.get_bool("include_zero");
     half_angle_ = p.get_double("k_u") * std::numbers::pi;
+    set_shortcuts();
     heuristic_frame_ = p.get_string("frame") == "heuristic";
     // Unit directions only: the magnitudes follow the u_max given to sample().
     dirs_ = grid_directions(static_cast<int>(p.get_int("k_theta")), static_cast<int>(p.get_int("k_phi")));
@@ -128,9 +129,21 @@ class HeuristicConeSampler final : public Sampler {
   static constexpr double kSame = 1e-9;        // two unit vectors closer than this are one direction
   static constexpr double kAngleTol = 1e-9;    // a direction on the cone's edge is inside
   static constexpr double kDegenerate = 1e-9;  // |u_g| below this: no cone axis
+  static constexpr double kShortcut = 1e-6;    // rad: farther from the edge, the dot product decides
 
+  // The angle test is atan2, accurate at the cone's edge. Directions more
+  // than kShortcut rad from the edge are decided by the dot product alone
+  // (the same answer: rounding moves a dot product by ~1e-16, not ~1e-7),
+  // which spares the atan2 for all but the few grid directions near the edge.
   bool within(const Vec3& d, const Vec3& axis) const {
-    return std::atan2(d.cross(axis).norm(), d.dot(axis)) <= half_angle_ + kAngleTol;
+    const double c = d.dot(axis);
+    if (c > cos_inside_) return true;
+    if (c < cos_outside_) return false;
+    return std::atan2(d.cross(axis).norm(), c) <= half_angle_ + kAngleTol;
+  }
+  void set_shortcuts() {
+    cos_inside_ = half_angle_ - kShortcut > 0.0 ? std::cos(half_angle_ - kShortcut) : 2.0;
+    cos_outside_ = half_angle_ + kShortcut < std::numbers::pi ? std::cos(half_angle_ + kShortcut) : -2.0;
   }
 
   // A rotation taking +z to `axis` (unit): columns x', y', axis with x' the
@@ -153,6 +166,7 @@ class HeuristicConeSampler final : public Sampler {
   bool include_zero_ = false;
   bool heuristic_frame_ = false;
   double half_angle_ = 0.2 * std::numbers::pi;
+  double cos_inside_ = 2.0, cos_outside_ = -2.0;  // dot products beyond which a direction is surely in / out
   int capacity_ = 0;
 };
 
