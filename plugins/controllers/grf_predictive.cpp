@@ -139,7 +139,7 @@ class GrfPredictive final : public Controller {
   Vec3 compute(const Observation& obs, ControlReport& report) override {
     current_ = nullptr;
     try {
-      if (shared_ != nullptr && obs.snapshot != 0 && distinct_ids(obs)) {
+      if (shared_ != nullptr && obs.snapshot != 0 && distinct_ids(obs) && shared_->shares(obs.snapshot)) {
         try {
           return compute_inner(obs, report, *shared_, obs.snapshot, true);
         } catch (const SharedWorkFailed&) {

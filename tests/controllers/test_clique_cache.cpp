@@ -191,3 +191,34 @@ TEST(CliqueCache, RepeatedStepDoesNotAllocate) {
   }
   EXPECT_EQ(n, 0);
 }
+
+TEST(CliqueCache, StopsSharingWhileNothingRepeatsAndMeasuresAgain) {
+  CliqueCache cache;
+  const int quiet = CliqueCache::kProbeEvery - 1;
+  auto distinct_step = [&](uint64_t s) {  // 10 claims, no key twice: 0 % reuse
+    for (int i = 0; i < 10; ++i) fill(cache, *cache.claim_member(s, i, 0, {}).block, 1, 0.0);
+  };
+  auto repeating_step = [&](uint64_t s) {  // 10 claims of 5 keys: 50 % reuse
+    for (int i = 0; i < 10; ++i) {
+      auto c = cache.claim_member(s, i % 5, 0, {});
+      if (c.compute) fill(cache, *c.block, 1, 0.0);
+    }
+  };
+  uint64_t s = 1;
+  ASSERT_TRUE(cache.shares(s));  // the first step shares
+  distinct_step(s);
+  for (int k = 0; k < quiet; ++k) EXPECT_FALSE(cache.shares(++s)) << k;
+  EXPECT_TRUE(cache.shares(++s));  // the measuring step
+  repeating_step(s);
+  for (int k = 0; k < 3 * CliqueCache::kProbeEvery; ++k) {
+    ASSERT_TRUE(cache.shares(++s)) << k;  // enough reuse: keeps sharing
+    repeating_step(s);
+  }
+  // Just below the threshold (1 repeat in 11 claims = 9 %) stops it again.
+  ASSERT_TRUE(cache.shares(++s));
+  for (int i = 0; i < 11; ++i) {
+    auto c = cache.claim_member(s, i == 10 ? 0 : i, 0, {});
+    if (c.compute) fill(cache, *c.block, 1, 0.0);
+  }
+  EXPECT_FALSE(cache.shares(++s));
+}

@@ -41,6 +41,14 @@ void CliqueCache::begin(uint64_t snapshot) {
   if (started_ && snapshot == snapshot_) return;
   started_ = true;
   snapshot_ = snapshot;
+  if (active_ && claims_ > 0) {
+    const size_t reused = claims_ - members_used_ - pairs_used_;
+    if (static_cast<double>(reused) < kReuseToShare * static_cast<double>(claims_)) quiet_steps_ = kProbeEvery - 1;
+  } else if (!active_) {
+    --quiet_steps_;
+  }
+  active_ = quiet_steps_ <= 0;
+  claims_ = 0;
   members_used_ = pairs_used_ = 0;
   keys_.clear();
   std::fill(member_slots_.begin(), member_slots_.end(), -1);
@@ -90,8 +98,9 @@ CliqueCache::Claim<MemberBlock> CliqueCache::claim_member(uint64_t snapshot, int
                                                           std::span<const int32_t> neighbours) {
   MemberBlock* found = nullptr;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<SpinLock> lock(mutex_);
     begin(snapshot);
+    ++claims_;
     grow_table(member_slots_, members_used_);
     const size_t mask = member_slots_.size() - 1;
     size_t slot = member_hash(id, variant, neighbours) & mask;
@@ -145,7 +154,7 @@ void CliqueCache::publish(MemberBlock& b, const Vec3& u_g, const Vec3& u_avoid, 
                           const double* p, const double* v, const double* phi) {
   const size_t n3 = 3 * static_cast<size_t>(count);
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<SpinLock> lock(mutex_);
     b.u = allocate(n3);
     b.p = allocate(n3);
     b.v = allocate(n3);
@@ -166,8 +175,9 @@ void CliqueCache::abandon(MemberBlock& b) { b.state.store(2, std::memory_order_r
 CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const MemberBlock& a, const MemberBlock& b) {
   PairBlock* found = nullptr;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<SpinLock> lock(mutex_);
     begin(snapshot);
+    ++claims_;
     grow_table(pair_slots_, pairs_used_);
     const size_t mask = pair_slots_.size() - 1;
     size_t slot = pair_hash(&a, &b) & mask;
@@ -204,15 +214,21 @@ CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const M
   return wait(found);
 }
 
+bool CliqueCache::shares(uint64_t snapshot) {
+  std::lock_guard<SpinLock> lock(mutex_);
+  begin(snapshot);
+  return active_;
+}
+
 void CliqueCache::publish(PairBlock& b) { b.state.store(1, std::memory_order_release); }
 void CliqueCache::abandon(PairBlock& b) { b.state.store(2, std::memory_order_release); }
 
 int CliqueCache::member_blocks() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<SpinLock> lock(mutex_);
   return static_cast<int>(members_used_);
 }
 int CliqueCache::pair_blocks() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<SpinLock> lock(mutex_);
   return static_cast<int>(pairs_used_);
 }
 

@@ -28,6 +28,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <thread>
 #include <span>
 #include <vector>
 
@@ -76,6 +77,25 @@ struct PairBlock {
 // reports) the fault itself.
 struct SharedWorkFailed {};
 
+// A lock for critical sections of a few hundred instructions taken thousands
+// of times per step by every worker: spinning is far cheaper than the
+// futex sleep a contended std::mutex falls into (measured: N = 1000 on two
+// threads, t_cal 59 ms with std::mutex against 47 ms unshared).
+class SpinLock {
+ public:
+  void lock() {
+    for (int spins = 0; flag_.exchange(true, std::memory_order_acquire); ++spins) {
+      while (flag_.load(std::memory_order_relaxed)) {
+        if (++spins > 64) std::this_thread::yield();
+      }
+    }
+  }
+  void unlock() { flag_.store(false, std::memory_order_release); }
+
+ private:
+  std::atomic<bool> flag_{false};
+};
+
 class CliqueCache {
  public:
   template <class Block>
@@ -106,6 +126,19 @@ class CliqueCache {
   void publish(PairBlock& block);
   void abandon(PairBlock& block);
 
+  // Whether the group shares work in this step. Sharing costs locking and
+  // cache traffic between the workers, which pays only when blocks are
+  // reused: in a lattice (every clique a cross whose arms do not see each
+  // other) almost nothing repeats. So a step shares while the last sharing
+  // step found at least kReuseToShare of its claims already there; after a
+  // step below that, the next kProbeEvery - 1 steps compute alone and the one
+  // after measures again. Counts and step numbers decide, not timing, so the
+  // decision is the same for any thread count (and the controls are
+  // identical either way).
+  bool shares(uint64_t snapshot);
+  static constexpr double kReuseToShare = 0.1;
+  static constexpr int kProbeEvery = 20;
+
   // Blocks made since the current snapshot began (for tests and statistics).
   int member_blocks() const;
   int pair_blocks() const;
@@ -120,12 +153,15 @@ class CliqueCache {
   template <class Block>
   Claim<Block> wait(Block* b);
 
-  mutable std::mutex mutex_;
+  mutable SpinLock mutex_;
   uint64_t snapshot_ = 0;
   bool started_ = false;
   std::deque<MemberBlock> members_;
   std::deque<PairBlock> pairs_;
   size_t members_used_ = 0, pairs_used_ = 0;
+  size_t claims_ = 0;     // claim_member + claim_pair calls since the snapshot began
+  bool active_ = true;    // this step shares (the first step does)
+  int quiet_steps_ = 0;   // steps left to compute alone before the next measurement
   std::vector<int32_t> keys_;         // neighbour ids of every member block, side by side
   std::vector<int32_t> member_slots_;  // open addressing: index into members_ or -1
   std::vector<int32_t> pair_slots_;
