@@ -84,7 +84,7 @@ TEST(SharedCliques, EveryVariantIdenticalToUnshared) {
             0.005);
   // The start lattice (spacing r_f < r_s < sqrt(2) r_f) gives every member a
   // different neighbour set in each clique; sharing starts once the flock
-  // closes up (0 over the first 10 s, 9 % over 20 s).
+  // closes up (0 over the first 10 s, 8 % over 20 s).
   EXPECT_GT(reuse(expect_identical({"doors.yaml", "grf_uniform", {"time.duration=20"}})), 0.05);
 }
 
