@@ -4,6 +4,7 @@
 // counters. Run: build/bin/bench_control --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "gibbsflock/registry.hpp"
@@ -13,6 +14,28 @@
 using namespace gibbsflock;
 
 namespace {
+
+// Per-step totals over all robots, for the counters beside the times.
+struct StepCounts {
+  double candidates = 0, iterations = 0, evaluations = 0, reused = 0;
+  int64_t steps = 0;
+  void add(const Simulation& sim) {
+    for (const ControlReport& r : sim.reports()) {
+      candidates += static_cast<double>(r.candidates);
+      iterations += static_cast<double>(r.iterations);
+      evaluations += static_cast<double>(r.energy_evaluations);
+      reused += static_cast<double>(r.reused_evaluations);
+    }
+    ++steps;
+  }
+  void report(benchmark::State& state) const {
+    const double n = std::max<int64_t>(1, steps);
+    state.counters["candidates_per_step"] = candidates / n;
+    state.counters["iterations_per_step"] = iterations / n;
+    state.counters["energy_evals_per_step"] = evaluations / n;
+    state.counters["reused_share"] = evaluations > 0 ? reused / evaluations : 0.0;
+  }
+};
 
 Registry& registry() {
   static Registry* r = [] {
@@ -58,7 +81,9 @@ void BM_RobotControl(benchmark::State& state) {
 }
 BENCHMARK(BM_RobotControl)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
-// A whole step of doors (8 robots) averaged over the first 40 s.
+// A whole step of doors (8 robots) averaged over the first 40 s: exactly 800
+// steps, so that every controller is measured over the same flight (a free
+// iteration count would stop the slow ones early, before the groups meet).
 void BM_DoorsStep(benchmark::State& state) {
   const std::string preset = kPresets[state.range(0)];
   if (find_preset(preset, "").empty()) {
@@ -67,6 +92,7 @@ void BM_DoorsStep(benchmark::State& state) {
   }
   auto sim = doors_at(preset, 0.0);
   int64_t steps = 0;
+  StepCounts counts;
   for (auto _ : state) {
     if (sim->time() >= 40.0) {
       state.PauseTiming();
@@ -74,13 +100,15 @@ void BM_DoorsStep(benchmark::State& state) {
       state.ResumeTiming();
     }
     sim->step();
+    counts.add(*sim);
     ++steps;
   }
+  counts.report(state);
   state.SetLabel(preset);
   state.counters["real_time_factor"] =
       benchmark::Counter(static_cast<double>(steps) * sim->dt(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_DoorsStep)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DoorsStep)->DenseRange(0, 4)->Iterations(800)->Unit(benchmark::kMicrosecond);
 
 // The same for the two GRF presets with share_cliques: false (every robot
 // computes its whole clique alone): the ratio to BM_DoorsStep is what the
@@ -89,6 +117,7 @@ void BM_DoorsStepUnshared(benchmark::State& state) {
   const std::string preset = kPresets[state.range(0)];
   auto sim = doors_at(preset, 0.0, "doors", false);
   int64_t steps = 0;
+  StepCounts counts;
   for (auto _ : state) {
     if (sim->time() >= 40.0) {
       state.PauseTiming();
@@ -96,13 +125,15 @@ void BM_DoorsStepUnshared(benchmark::State& state) {
       state.ResumeTiming();
     }
     sim->step();
+    counts.add(*sim);
     ++steps;
   }
+  counts.report(state);
   state.SetLabel(preset + " unshared");
   state.counters["real_time_factor"] =
       benchmark::Counter(static_cast<double>(steps) * sim->dt(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_DoorsStepUnshared)->DenseRange(0, 1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DoorsStepUnshared)->DenseRange(0, 1)->Iterations(800)->Unit(benchmark::kMicrosecond);
 
 // A whole step of the scaling scene with N robots (grf_heuristic): the 100
 // steps from t = 10 s to 15 s, the same stretch of flight for every N (a
@@ -117,10 +148,13 @@ void BM_ScaleStep(benchmark::State& state) {
   auto sim = std::make_unique<Simulation>(s, registry(), threads);
   while (sim->time() < 10.0 - 1e-9) sim->step();
   int64_t steps = 0;
+  StepCounts counts;
   for (auto _ : state) {
     sim->step();
+    counts.add(*sim);
     ++steps;
   }
+  counts.report(state);
   state.counters["robots"] = n;
   state.counters["threads"] = threads;
   state.counters["s_per_robot_step"] =

@@ -42,9 +42,11 @@
 namespace gibbsflock {
 namespace {
 
+// Grows to at least n, doubling: a run's cliques grow a little at a time, and
+// each new maximum would otherwise allocate.
 template <class T>
 void grow(std::vector<T>& v, size_t n) {
-  if (v.size() < n) v.resize(n);
+  if (v.size() < n) v.resize(std::max(n, 2 * v.size()));
 }
 void grow(Eigen::Matrix3Xd& m, Eigen::Index cols) {
   if (m.cols() < cols) m.resize(3, cols);
@@ -87,7 +89,9 @@ class GrfPredictive final : public Controller {
         ParamSpec::boolean("share_cliques", true,
                            "with exact perception, compute each member block (candidates, predicted states, unary "
                            "energies) and each pair matrix once per step for the whole group and reuse it in every "
-                           "clique holding it; the controls are identical either way")
+                           "clique holding it; the controls are identical either way. A step shares only while the "
+                           "last sharing step reused at least 10 % of its work (else 19 steps compute alone, then "
+                           "it measures again)")
             .not_tunable(),
     };
   }
@@ -128,6 +132,11 @@ class GrfPredictive final : public Controller {
                                         : Fallback::kBestSampled;
     // One spare column per member block for the braking candidate.
     capacity_ = std::max(1, sampler_->capacity()) + (filter_enabled_ ? 1 : 0);
+    // Room for cliques of up to 13 members (a robot and 12 neighbours, the most
+    // that can touch it without overlapping) or the whole group if smaller, so
+    // that steady flight never allocates (a larger clique still grows them).
+    const int c_pre = std::clamp(ctx.scene().group_count, 1, 13);
+    ws_.reserve(c_pre, capacity_);
     shared_.reset();
     if (p.get_bool("share_cliques"))
       shared_ = std::static_pointer_cast<CliqueCache>(
@@ -399,6 +408,19 @@ class GrfPredictive final : public Controller {
     std::vector<int> threat_robots, threat_obstacles;  // indices the safety filter checks
     MeanField mf;
 
+    void reserve(int members, int capacity) {
+      const size_t c = static_cast<size_t>(members);
+      grow(order, c);
+      grow(count, c);
+      grow(neighbour_keys, c);
+      grow(blocks, c);
+      grow(neighbours, c);
+      grow(near, c * c);
+      grow(clearance, static_cast<size_t>(capacity) + 1);
+      threat_robots.reserve(c);
+      mf.reserve(members, capacity);
+    }
+
     void prepare(const Observation& obs, int capacity) {
       const size_t c = obs.clique.size();
       grow(su, capacity + 1);
@@ -413,13 +435,13 @@ class GrfPredictive final : public Controller {
       grow(neighbours, c);
       grow(near, c * c);
       grow(clearance, static_cast<size_t>(capacity));
-      if (threat_robots.capacity() < c) threat_robots.reserve(c);
+      if (threat_robots.capacity() < c) threat_robots.reserve(std::max(c, 2 * threat_robots.capacity()));
       // One member's obstacles at a time, but sized for the whole clique's: the
       // headroom keeps a later, more crowded step from allocating.
       size_t n_obst = 0;
       for (const Agent& a : obs.clique) n_obst += a.obstacles.size();
       grow(obstacles, n_obst);
-      if (threat_obstacles.capacity() < n_obst) threat_obstacles.reserve(n_obst);
+      if (threat_obstacles.capacity() < n_obst) threat_obstacles.reserve(std::max(n_obst, 2 * threat_obstacles.capacity()));
     }
   };
 

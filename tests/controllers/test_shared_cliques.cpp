@@ -17,11 +17,29 @@ using nlohmann::json;
 namespace {
 const std::string kScenes = std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios";
 
+// Four groups of four at spacing 0.3 m (diagonal 0.42 m < r_s): each group is
+// one clique, so half of the work repeats, and 16 robots run on the worker pool.
+const char* kTightGroups = R"(name: tight_groups
+arena: {min: [0, -12, 0], max: [16, 12, 3]}
+time: {duration: 20}
+groups:
+  - {name: g0, count: 4, start: [2, -8, 1], goal: [8, -8, 1], spacing: 0.3, jitter: 0.01, controller: grf_heuristic,
+     reference: {type: waypoints, speed: 0.2, points: [[2, -8, 1], [8, -8, 1]]}}
+  - {name: g1, count: 4, start: [2, -3, 1], goal: [8, -3, 1], spacing: 0.3, jitter: 0.01, controller: grf_heuristic,
+     reference: {type: waypoints, speed: 0.2, points: [[2, -3, 1], [8, -3, 1]]}}
+  - {name: g2, count: 4, start: [2, 2, 1], goal: [8, 2, 1], spacing: 0.3, jitter: 0.01, controller: grf_heuristic,
+     reference: {type: waypoints, speed: 0.2, points: [[2, 2, 1], [8, 2, 1]]}}
+  - {name: g3, count: 4, start: [2, 7, 1], goal: [8, 7, 1], spacing: 0.3, jitter: 0.01, controller: grf_heuristic,
+     reference: {type: waypoints, speed: 0.2, points: [[2, 7, 1], [8, 7, 1]]}}
+)";
+
 LoadedScene scene(const std::string& file, const std::string& preset, bool share, std::vector<std::string> sets) {
   SceneOptions o;
   o.controller = preset;
   sets.push_back(std::string("groups.*.controller.share_cliques=") + (share ? "true" : "false"));
   for (const std::string& s : sets) o.overrides.push_back(parse_override(s));
+  if (file == "tight_groups")
+    return load_scene_text(kTightGroups, "tight_groups.yaml", kScenes, o, gibbsflock::testing::registry());
   return load_scene(kScenes + "/" + file, o, gibbsflock::testing::registry());
 }
 
@@ -89,9 +107,12 @@ TEST(SharedCliques, EveryVariantIdenticalToUnshared) {
 }
 
 TEST(SharedCliques, ThreadsIdenticalToUnshared) {
-  // 64 robots: above the parallel threshold, so two workers claim blocks at once.
-  const json m = expect_identical({"scale.yaml", "", {"groups.flock.count=64", "time.duration=8"}, 2});
-  RecordProperty("reused_evaluation_share", std::to_string(reuse(m)));
+  // 16 robots: above the parallel threshold, so two (three) workers claim the
+  // same blocks at once; and the lattice of scale, where sharing switches off.
+  // (6.8 % reused: the safety filter often gives each robot its own block.)
+  EXPECT_GT(reuse(expect_identical({"tight_groups", "", {}, 2})), 0.03);
+  EXPECT_GT(reuse(expect_identical({"tight_groups", "", {}, 3})), 0.03);
+  expect_identical({"scale.yaml", "", {"groups.flock.count=64", "time.duration=8"}, 2});
 }
 
 TEST(SharedCliques, NothingSharedUnderImperfectSensing) {

@@ -30,10 +30,11 @@ TEST(NoAllocation, CounterSeesAllocations) {
 
 TEST(NoAllocation, WarmedUpStepsDoNotAllocate) {
   if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  // Warm up through the crossing (cliques and obstacle lists reach their largest
-  // sizes), then measure steps that still see walls, pillars and the other group.
+  // Warm up through the crossing (30 s: cliques, obstacle lists and the
+  // fallback's candidate sets reach their largest sizes), then count every
+  // remaining step of the run: the second door, the walls, the goals.
   for (const char* preset : {"grf_heuristic", "grf_uniform", "apf_heuristic", "olfati_saber", "vasarhelyi"}) {
-    EXPECT_EQ(allocations_in_steps(preset, 1, 700, 100), 0) << preset;
+    EXPECT_EQ(allocations_in_steps(preset, 1, 600, 1000), 0) << preset;
   }
 }
 

@@ -10,12 +10,12 @@
 
 // ---- allocation counter: interposes glibc's malloc family for this test
 // executable and every library it loads (operator new and Eigen both end in
-// malloc), counting calls while `counting` is set. Off under AddressSanitizer,
-// which owns malloc itself; the allocation tests are then skipped.
-#if defined(__SANITIZE_ADDRESS__)
+// malloc), counting calls while `counting` is set. Off under Address- and
+// ThreadSanitizer, which own malloc themselves; the allocation tests are then skipped.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define GF_COUNT_ALLOCATIONS 0
 #elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
 #define GF_COUNT_ALLOCATIONS 0
 #endif
 #endif

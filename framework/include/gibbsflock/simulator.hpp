@@ -110,6 +110,8 @@ class Simulation {
   // Every robot's last applied control (what its neighbours see as u_prev; zero before the first step).
   const std::vector<Vec3>& u_prev() const { return u_prev_; }
   const std::vector<int>& robot_group() const { return group_of_; }
+  // Every robot's control report of the last step (candidates, sweeps, energy evaluations).
+  const std::vector<ControlReport>& reports() const { return reports_; }
   const std::vector<GroupRuntime>& groups() const { return groups_; }
   const World& world() const { return *world_; }
   const Limits& limits() const { return limits_; }

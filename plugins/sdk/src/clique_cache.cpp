@@ -115,8 +115,9 @@ CliqueCache::Claim<MemberBlock> CliqueCache::claim_member(uint64_t snapshot, int
       }
     }
     if (found == nullptr) {
-      // Storage grows by doubling, so a later step allocates only if it needs
-      // more than twice what the busiest step before it needed.
+      // Storage at least doubles when it must grow, so allocations become rare
+      // as a run goes on (a step allocates only when it needs more than the
+      // cache holds, which is 1-2x the busiest step before it).
       if (members_used_ == members_.size())
         for (size_t k = std::max<size_t>(16, members_.size()); k > 0; --k) members_.emplace_back();
       MemberBlock& b = members_[members_used_];

@@ -19,10 +19,22 @@ void grow(std::vector<T>& v, size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
+// Capacity for n, at least doubling when it must grow: a run's problems grow
+// a little at a time, and each new maximum would otherwise allocate.
+template <class T>
+void room(std::vector<T>& v, size_t n) {
+  if (v.capacity() < n) v.reserve(std::max(n, 2 * v.capacity()));
+}
+
 }  // namespace
 
 void MeanField::reset(std::span<const int> label_counts) {
   const size_t c = label_counts.size();
+  room(labels_, c);
+  room(offset_, c + 1);
+  room(pair_of_, c * c);
+  room(infeasible_, c);
+  room(pairs_, c * (c - 1) / 2);
   labels_.assign(label_counts.begin(), label_counts.end());
   offset_.resize(c + 1);
   size_t total = 0;
@@ -36,16 +48,35 @@ void MeanField::reset(std::span<const int> label_counts) {
     max_m = std::max(max_m, label_counts[h]);
   }
   offset_[c] = total;
+  room(unary_data_, total);
+  room(q_data_, total);
   unary_data_.assign(total, 0.0);
   q_data_.resize(total);
   pairs_.clear();
   pair_data_.clear();
   pair_of_.assign(c * c, -1);
   infeasible_.assign(c, 0);
+  room(field_, static_cast<size_t>(max_m));
+  room(prod_, static_cast<size_t>(max_m));
+  room(qnew_, static_cast<size_t>(max_m));
   grow(field_, static_cast<size_t>(max_m));
   grow(prod_, static_cast<size_t>(max_m));
   grow(qnew_, static_cast<size_t>(max_m));
   set_uniform();
+}
+
+void MeanField::reserve(int members, int max_labels) {
+  const size_t c = static_cast<size_t>(std::max(members, 0)), m = static_cast<size_t>(std::max(max_labels, 0));
+  room(labels_, c);
+  room(offset_, c + 1);
+  room(pair_of_, c * c);
+  room(infeasible_, c);
+  room(pairs_, c * (c > 0 ? c - 1 : 0) / 2);
+  room(unary_data_, c * m);
+  room(q_data_, c * m);
+  room(field_, m);
+  room(prod_, m);
+  room(qnew_, m);
 }
 
 Eigen::Map<Eigen::VectorXd> MeanField::unary(int h) {

@@ -44,6 +44,9 @@ class MeanField {
   // label_counts[h] >= 1 labels. Unary energies are zeroed, pairs removed and
   // q set uniform. Throws std::invalid_argument for a count < 1.
   void reset(std::span<const int> label_counts);
+  // Makes room for problems of up to `members` members with `max_labels`
+  // labels each, so that reset() of any of them does not allocate.
+  void reserve(int members, int max_labels);
 
   int members() const { return static_cast<int>(labels_.size()); }
   int labels(int h) const { return labels_[static_cast<size_t>(h)]; }
