@@ -25,7 +25,6 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -34,9 +33,11 @@
 
 #include "gibbsflock/types.hpp"
 
+#define GIBBSFLOCK_SDK_LOCAL __attribute__((visibility("hidden")))
+
 namespace gibbsflock {
 
-struct MemberBlock {
+struct GIBBSFLOCK_SDK_LOCAL MemberBlock {
   int32_t id = -1;
   int32_t variant = 0;
   Vec3 u_g = Vec3::Zero();
@@ -59,7 +60,7 @@ struct MemberBlock {
   std::atomic<int> state{0};  // 0 being computed, 1 ready, 2 failed
 };
 
-struct PairBlock {
+struct GIBBSFLOCK_SDK_LOCAL PairBlock {
   const MemberBlock* a = nullptr;
   const MemberBlock* b = nullptr;
   double* psi = nullptr;  // a->count x b->count, column-major
@@ -75,13 +76,13 @@ struct PairBlock {
 // Thrown by a claim whose block another robot's computation abandoned: the
 // caller redoes its whole computation without sharing, which reproduces (and
 // reports) the fault itself.
-struct SharedWorkFailed {};
+struct GIBBSFLOCK_SDK_LOCAL SharedWorkFailed {};
 
 // A lock for critical sections of a few hundred instructions taken thousands
 // of times per step by every worker: spinning is far cheaper than the
 // futex sleep a contended std::mutex falls into (measured: N = 1000 on two
 // threads, t_cal 59 ms with std::mutex against 47 ms unshared).
-class SpinLock {
+class GIBBSFLOCK_SDK_LOCAL SpinLock {
  public:
   void lock() {
     for (int spins = 0; flag_.exchange(true, std::memory_order_acquire); ++spins) {
@@ -96,7 +97,27 @@ class SpinLock {
   std::atomic<bool> flag_{false};
 };
 
-class CliqueCache {
+// Blocks that keep their address while more are added: chunks of 64. (Not
+// std::deque: clang exports the instantiations of its free iterator operators
+// over our types, and a plugin may export only its manifest.)
+template <class T>
+class GIBBSFLOCK_SDK_LOCAL StableBlocks {
+ public:
+  size_t size() const { return size_; }
+  void emplace_back() {
+    if (size_ == chunks_.size() * kChunk) chunks_.emplace_back(new T[kChunk]);
+    ++size_;
+  }
+  T& operator[](size_t i) { return chunks_[i / kChunk][i % kChunk]; }
+  const T& operator[](size_t i) const { return chunks_[i / kChunk][i % kChunk]; }
+
+ private:
+  static constexpr size_t kChunk = 64;
+  std::vector<std::unique_ptr<T[]>> chunks_;
+  size_t size_ = 0;
+};
+
+class GIBBSFLOCK_SDK_LOCAL CliqueCache {
  public:
   template <class Block>
   struct Claim {
@@ -156,8 +177,8 @@ class CliqueCache {
   mutable SpinLock mutex_;
   uint64_t snapshot_ = 0;
   bool started_ = false;
-  std::deque<MemberBlock> members_;
-  std::deque<PairBlock> pairs_;
+  StableBlocks<MemberBlock> members_;
+  StableBlocks<PairBlock> pairs_;
   size_t members_used_ = 0, pairs_used_ = 0;
   size_t claims_ = 0;     // claim_member + claim_pair calls since the snapshot began
   bool active_ = true;    // this step shares (the first step does)
