@@ -408,8 +408,9 @@ class GrfPredictive final : public Controller {
     std::vector<int> threat_robots, threat_obstacles;  // indices the safety filter checks
     MeanField mf;
 
-    void reserve(int members, int capacity) {
-      const size_t c = static_cast<size_t>(members);
+    // Buffers sized by the clique: at configure time for the expected largest
+    // clique, then every step for the actual one (only ever growing).
+    void size_for_clique(size_t c, int capacity) {
       grow(order, c);
       grow(count, c);
       grow(neighbour_keys, c);
@@ -417,25 +418,21 @@ class GrfPredictive final : public Controller {
       grow(neighbours, c);
       grow(near, c * c);
       grow(clearance, static_cast<size_t>(capacity) + 1);
-      threat_robots.reserve(c);
+      if (threat_robots.capacity() < c) threat_robots.reserve(std::max(c, 2 * threat_robots.capacity()));
+    }
+
+    void reserve(int members, int capacity) {
+      size_for_clique(static_cast<size_t>(members), capacity);
       mf.reserve(members, capacity);
     }
 
     void prepare(const Observation& obs, int capacity) {
-      const size_t c = obs.clique.size();
       grow(su, capacity + 1);
       grow(sp, capacity);
       grow(sv, capacity);
       if (sphi.size() < capacity) sphi.resize(capacity);
       grow(fu, capacity + 1);
-      grow(order, c);
-      grow(count, c);
-      grow(neighbour_keys, c);
-      grow(blocks, c);
-      grow(neighbours, c);
-      grow(near, c * c);
-      grow(clearance, static_cast<size_t>(capacity));
-      if (threat_robots.capacity() < c) threat_robots.reserve(std::max(c, 2 * threat_robots.capacity()));
+      size_for_clique(obs.clique.size(), capacity);
       // One member's obstacles at a time, but sized for the whole clique's: the
       // headroom keeps a later, more crowded step from allocating.
       size_t n_obst = 0;

@@ -32,6 +32,18 @@ void grow_table(std::vector<int32_t>& slots, size_t used) {
   if (slots.size() < want) slots.assign(want, -1);
 }
 
+// Doubles the table and re-inserts blocks 0..used-1 by their hash.
+template <class HashOf>
+void rehash(std::vector<int32_t>& slots, size_t used, HashOf hash_of) {
+  slots.assign(slots.size() * 2, -1);
+  const size_t mask = slots.size() - 1;
+  for (size_t k = 0; k < used; ++k) {
+    size_t s = hash_of(k) & mask;
+    while (slots[s] >= 0) s = (s + 1) & mask;
+    slots[s] = static_cast<int32_t>(k);
+  }
+}
+
 }  // namespace
 
 CliqueCache::CliqueCache() = default;
@@ -133,18 +145,12 @@ CliqueCache::Claim<MemberBlock> CliqueCache::claim_member(uint64_t snapshot, int
       b.state.store(0, std::memory_order_relaxed);
       // Keep the table at most half full; a rehash happens only when a step
       // holds more blocks than any step before.
-      if (2 * (members_used_ + 1) > member_slots_.size()) {
-        member_slots_.assign(member_slots_.size() * 2, -1);
-        const size_t m2 = member_slots_.size() - 1;
-        for (size_t k = 0; k < members_used_; ++k) {
+      if (2 * (members_used_ + 1) > member_slots_.size())
+        rehash(member_slots_, members_used_, [&](size_t k) {
           const MemberBlock& e = members_[k];
-          size_t s = member_hash(e.id, e.variant,
-                                 std::span<const int32_t>(keys_.data() + e.key_offset, static_cast<size_t>(e.key_length))) &
-                     m2;
-          while (member_slots_[s] >= 0) s = (s + 1) & m2;
-          member_slots_[s] = static_cast<int32_t>(k);
-        }
-      }
+          return member_hash(e.id, e.variant,
+                             std::span<const int32_t>(keys_.data() + e.key_offset, static_cast<size_t>(e.key_length)));
+        });
       return {&b, true};
     }
   }
@@ -200,15 +206,8 @@ CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const M
       e.b = &b;
       e.psi = allocate(static_cast<size_t>(a.count) * static_cast<size_t>(b.count));
       e.state.store(0, std::memory_order_relaxed);
-      if (2 * (pairs_used_ + 1) > pair_slots_.size()) {
-        pair_slots_.assign(pair_slots_.size() * 2, -1);
-        const size_t m2 = pair_slots_.size() - 1;
-        for (size_t k = 0; k < pairs_used_; ++k) {
-          size_t s = pair_hash(pairs_[k].a, pairs_[k].b) & m2;
-          while (pair_slots_[s] >= 0) s = (s + 1) & m2;
-          pair_slots_[s] = static_cast<int32_t>(k);
-        }
-      }
+      if (2 * (pairs_used_ + 1) > pair_slots_.size())
+        rehash(pair_slots_, pairs_used_, [&](size_t k) { return pair_hash(pairs_[k].a, pairs_[k].b); });
       return {&e, true};
     }
   }
