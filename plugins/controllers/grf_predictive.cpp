@@ -207,15 +207,12 @@ class GrfPredictive final : public Controller {
         w.near[static_cast<size_t>(a * c + b)] = w.near[static_cast<size_t>(b * c + a)] = n ? 1 : 0;
       }
     }
-    for (int a = 0; a < c; ++a) w.order[static_cast<size_t>(a)] = a;
-    std::sort(w.order.begin(), w.order.begin() + c, [&](int a, int b) {
-      const int32_t ia = obs.clique[static_cast<size_t>(a)].id, ib = obs.clique[static_cast<size_t>(b)].id;
-      return ia != ib ? ia < ib : a < b;
-    });
-    auto before = [&](int a, int b) {  // orientation of a pair matrix: lower id first
+    auto before = [&](int a, int b) {  // ascending id (clique index on ties); also a pair matrix's orientation
       const int32_t ia = obs.clique[static_cast<size_t>(a)].id, ib = obs.clique[static_cast<size_t>(b)].id;
       return ia != ib ? ia < ib : a < b;
     };
+    for (int a = 0; a < c; ++a) w.order[static_cast<size_t>(a)] = a;
+    std::sort(w.order.begin(), w.order.begin() + c, before);
 
     // 1-2a. Member blocks: heuristic, candidates, predicted states, unary energies.
     int64_t evaluations = 0, reused = 0, total = 0;

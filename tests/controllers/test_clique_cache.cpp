@@ -158,35 +158,23 @@ TEST(CliqueCache, RepeatedStepDoesNotAllocate) {
   if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   CliqueCache cache;
   std::vector<double> data(3 * 40, 1.0);
+  std::vector<MemberBlock*> blocks;  // reserved here: only the cache's allocations count
+  blocks.reserve(30);
   auto step = [&](uint64_t snapshot) {
-    std::vector<MemberBlock*> blocks;
+    blocks.clear();
     for (int i = 0; i < 30; ++i) {
       const int32_t nb[] = {i + 1, i + 2, i + 3};
       auto c = cache.claim_member(snapshot, i, 0, nb);
       cache.publish(*c.block, Vec3::Zero(), Vec3::Zero(), 40, data.data(), data.data(), data.data(), data.data());
       blocks.push_back(c.block);
     }
-    for (int i = 0; i + 1 < 30; ++i) cache.publish(*cache.claim_pair(snapshot, *blocks[i], *blocks[i + 1]).block);
+    for (size_t i = 0; i + 1 < blocks.size(); ++i) cache.publish(*cache.claim_pair(snapshot, *blocks[i], *blocks[i + 1]).block);
   };
   step(1);
   long n = 0;
   {
-    std::vector<MemberBlock*> reserve_outside;  // the test's own vector allocates; count only the cache
-    reserve_outside.reserve(30);
     alloc_probe::Scope scope;
-    for (uint64_t s = 2; s < 6; ++s) {
-      for (int i = 0; i < 30; ++i) {
-        const int32_t nb[] = {i + 1, i + 2, i + 3};
-        auto c = cache.claim_member(s, i, 0, nb);
-        cache.publish(*c.block, Vec3::Zero(), Vec3::Zero(), 40, data.data(), data.data(), data.data(), data.data());
-        reserve_outside.push_back(c.block);
-      }
-      for (int i = 0; i + 1 < 30; ++i)
-        cache.publish(*cache.claim_pair(s, *reserve_outside[static_cast<size_t>(i)],
-                                        *reserve_outside[static_cast<size_t>(i) + 1])
-                           .block);
-      reserve_outside.clear();
-    }
+    for (uint64_t s = 2; s < 6; ++s) step(s);
     n = scope.count();
   }
   EXPECT_EQ(n, 0);
