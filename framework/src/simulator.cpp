@@ -182,7 +182,14 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
         gp.fail("start", "robot " + std::to_string(i) + " starts inside a moving obstacle");
   }
   // Controllers last: a start that cannot work is refused before one robot's
-  // workspace is allocated.
+  // workspace is allocated. They learn the sizes to allocate for.
+  for (size_t gk = 0; gk < groups_.size(); ++gk) {
+    SceneInfo gs = contexts[gk]->scene();
+    gs.robot_count = static_cast<int>(n);
+    gs.max_obstacle_points = max_obstacle_points(static_cast<int>(gk));
+    gs.threads = threads_;
+    contexts[gk]->set_scene(std::move(gs));
+  }
   for (size_t i = 0; i < n; ++i) {
     const bool build = options.only_robot >= 0 ? static_cast<int>(i) == options.only_robot : transport_ == nullptr;
     const size_t gi2 = static_cast<size_t>(group_of_[i]);
@@ -204,12 +211,15 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
   group_metrics_.assign(groups_.size(), GroupMetrics{});
   robot_cell_.assign(n, 0);
   cell_items_.assign(n, 0);
-  // Room for the densest perception we expect, so the step loop does not grow
-  // buffers (robots packed at the lattice spacing see at most ~30 within r_s).
+  // Room for every perception the step loop can meet, so that it never grows
+  // a buffer: obstacles exactly (a point per shape, per moving obstacle, per
+  // robot of another group); neighbours for the whole group up to 64 (robots
+  // packed at the lattice spacing see about 30 within r_s).
   for (size_t i = 0; i < n; ++i) {
-    neighbours_[i].reserve(32);
-    cliques_[i].reserve(33);
-    obstacles_[i].reserve(world_->shapes().size() + dynamic_.size() + 32);
+    const size_t group = static_cast<size_t>(groups_[static_cast<size_t>(group_of_[i])].count);
+    neighbours_[i].reserve(std::min<size_t>(group - 1, kReservedNeighbours));
+    cliques_[i].reserve(std::min<size_t>(group, kReservedNeighbours + 1));
+    obstacles_[i].reserve(static_cast<size_t>(max_obstacle_points(group_of_[i])));
   }
 
   if (!exact_sensing_) {
@@ -224,10 +234,11 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
       history_u_.assign(history_.size(), Vec3::Zero());
     }
     for (size_t i = 0; i < n; ++i) {
-      others_[i].reserve(32);
-      heard_[i].reserve(64);
-      view_neighbours_[i].reserve(32);
-      view_obstacles_[i].reserve(world_->shapes().size() + dynamic_.size() + 32);
+      const size_t group = static_cast<size_t>(groups_[static_cast<size_t>(group_of_[i])].count);
+      others_[i].reserve(n - group);
+      heard_[i].reserve(std::min<size_t>(n - 1, 2 * kReservedNeighbours));
+      view_neighbours_[i].reserve(std::min<size_t>(group - 1, kReservedNeighbours));
+      view_obstacles_[i].reserve(static_cast<size_t>(max_obstacle_points(group_of_[i])));
     }
   }
 

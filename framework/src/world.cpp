@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 #include "gibbsflock/static_world.hpp"
 
@@ -13,16 +14,17 @@ namespace gibbsflock {
 
 namespace {
 
-struct CandidateData {
-  std::vector<int>* indices;
+// What a broadphase query visits: every tree object whose AABB overlaps the
+// query's, handed to `visit` with its shape index. No narrowphase; never stops early.
+struct Visit {
+  void (*visit)(void* self, int shape);
+  void* self;
 };
 
-// Broadphase only: records the shape index of every tree object whose AABB
-// overlaps the query's AABB. No narrowphase; never stops early.
-bool record_candidate(fcl::CollisionObjectd* tree_object, fcl::CollisionObjectd* query, void* cdata) {
+bool visit_candidate(fcl::CollisionObjectd* tree_object, fcl::CollisionObjectd* query, void* cdata) {
   (void)query;
-  auto* data = static_cast<CandidateData*>(cdata);
-  data->indices->push_back(static_cast<int>(reinterpret_cast<intptr_t>(tree_object->getUserData())));
+  auto* v = static_cast<Visit*>(cdata);
+  v->visit(v->self, static_cast<int>(reinterpret_cast<intptr_t>(tree_object->getUserData())));
   return false;
 }
 
@@ -54,40 +56,31 @@ StaticWorld::StaticWorld(std::vector<std::shared_ptr<const StaticShape>> shapes,
 
 StaticWorld::~StaticWorld() = default;
 
-namespace {
-// One query sphere per thread, reused: the step loop must not allocate, and
-// concurrent calls must share nothing mutable.
-fcl::CollisionObjectd& query_object(const Vec3& p, double range) {
-  thread_local std::shared_ptr<fcl::Sphered> sphere = std::make_shared<fcl::Sphered>(1.0);
-  thread_local fcl::CollisionObjectd query(sphere, fcl::Transform3d::Identity());
-  if (sphere->radius != range) {
-    sphere->radius = range;
-    sphere->computeLocalAABB();
-  }
-  query.setTransform(fcl::Transform3d(Eigen::Translation3d(p)));
-  query.computeAABB();  // setTransform does not recompute it (FCL #40)
-  return query;
-}
-}  // namespace
-
-void StaticWorld::candidates_into(const Vec3& p, double range, std::vector<int>& indices) const {
-  indices.clear();
+template <class Fn>
+void StaticWorld::broadphase(const Vec3& p, double range, Fn&& fn) const {
   if (shapes_.empty() || !(range >= 0.0) || !p.allFinite()) return;
-  CandidateData data{&indices};
-  manager_->collide(&query_object(p, range), &data, &record_candidate);
-  std::sort(indices.begin(), indices.end());
+  // The query sphere lives on the stack, its geometry held by a non-owning
+  // (aliasing) shared_ptr: a query allocates nothing, and threads share no state.
+  fcl::Sphered sphere(range);
+  sphere.computeLocalAABB();
+  fcl::CollisionObjectd query(std::shared_ptr<fcl::CollisionGeometryd>(std::shared_ptr<void>(), &sphere),
+                              fcl::Transform3d(Eigen::Translation3d(p)));
+  query.computeAABB();  // setTransform would not recompute it (FCL #40)
+  using F = std::remove_reference_t<Fn>;
+  Visit v{[](void* self, int k) { (*static_cast<F*>(self))(k); }, &fn};
+  manager_->collide(&query, &v, &visit_candidate);
 }
 
 std::vector<int> StaticWorld::candidates(const Vec3& p, double range) const {
   std::vector<int> indices;
-  candidates_into(p, range, indices);
+  broadphase(p, range, [&](int k) { indices.push_back(k); });
+  std::sort(indices.begin(), indices.end());
   return indices;
 }
 
 void StaticWorld::static_points(const Vec3& p, double range, std::vector<BetaPoint>& out) const {
-  thread_local std::vector<int> indices;
-  candidates_into(p, range, indices);
-  for (int k : indices) {
+  const size_t first = out.size();
+  broadphase(p, range, [&](int k) {
     const Vec3 c = shapes_[static_cast<size_t>(k)]->closest_point(p);
     if ((p - c).norm() <= range) {
       BetaPoint b;
@@ -98,7 +91,10 @@ void StaticWorld::static_points(const Vec3& p, double range, std::vector<BetaPoi
       b.source = k;
       out.push_back(b);
     }
-  }
+  });
+  // The tree visits in its own order; the contract is shape-index order.
+  std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+            [](const BetaPoint& a, const BetaPoint& b) { return a.source < b.source; });
 }
 
 double StaticWorld::clearance(const Vec3& p) const {

@@ -20,8 +20,10 @@
 // weakness"; docs/deviations.md, "Safety in crowded crossings").
 // Member blocks and pair matrices go through a CliqueCache: the group's one
 // (share_cliques, exact perception) so that each is computed once per step for
-// the whole group, or a private one. Every buffer is grown only when a step
-// needs more than any step before.
+// the whole group, or a private one leased from the group's pool (one per
+// thread). Every buffer is sized at configure time for cliques of up to
+// min(group, 13) members and the most obstacles a robot can perceive; a larger
+// clique grows them, at least doubling.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -136,11 +138,22 @@ class GrfPredictive final : public Controller {
     // that can touch it without overlapping) or the whole group if smaller, so
     // that steady flight never allocates (a larger clique still grows them).
     const int c_pre = std::clamp(ctx.scene().group_count, 1, 13);
-    ws_.reserve(c_pre, capacity_);
+    ws_.reserve(c_pre, capacity_, std::max(0, ctx.scene().max_obstacle_points));
+    // The caches likewise: one call's blocks (every member, robot i's filtered
+    // one, every pair) in each of the group's private caches (one per thread),
+    // the whole group's in one step in the shared one.
+    const size_t c = static_cast<size_t>(c_pre), cap = static_cast<size_t>(capacity_);
+    const size_t members = c + 1, pairs = c * (c - 1) / 2, keys = members * (c - 1);
+    pool_ = std::static_pointer_cast<CachePool>(
+        ctx.group_shared("grf_predictive/private_caches", [] { return std::make_shared<CachePool>(); }));
+    pool_->reserve(ctx.scene().threads, members, pairs, cap, keys);
     shared_.reset();
-    if (p.get_bool("share_cliques"))
+    if (p.get_bool("share_cliques")) {
       shared_ = std::static_pointer_cast<CliqueCache>(
           ctx.group_shared("grf_predictive/clique_cache", [] { return std::make_shared<CliqueCache>(); }));
+      const size_t g = static_cast<size_t>(std::max(1, ctx.scene().group_count));
+      shared_->reserve(g * members, g * pairs, cap, g * keys);
+    }
   }
 
   // A fault inside a nested plugin is reported with that plugin's name (the
@@ -156,7 +169,12 @@ class GrfPredictive final : public Controller {
           // alone, which meets (and names) the same fault if it is real.
         }
       }
-      return compute_inner(obs, report, private_, ++private_snapshot_, false);
+      struct Leased {  // returned to the pool however the call ends
+        CachePool& pool;
+        CachePool::Lease lease;
+        ~Leased() { pool.release(lease); }
+      } leased{*pool_, pool_->acquire()};
+      return compute_inner(obs, report, *leased.lease.cache, leased.lease.snapshot, false);
     } catch (const std::exception& e) {
       if (current_ == nullptr) throw;
       const bool is_sampler = current_ == static_cast<const Plugin*>(sampler_.get());
@@ -179,7 +197,7 @@ class GrfPredictive final : public Controller {
   }
 
   // Steps 1-4 with the member and pair blocks taken from `cache`: the group's
-  // (shared) or this controller's own (reset for every call). Both run the
+  // (shared) or a private one (leased empty for this call). Both run the
   // same code on the same data, so the result is identical.
   Vec3 compute_inner(const Observation& obs, ControlReport& report, CliqueCache& cache, uint64_t snapshot,
                      bool shared) {
@@ -418,9 +436,11 @@ class GrfPredictive final : public Controller {
       if (threat_robots.capacity() < c) threat_robots.reserve(std::max(c, 2 * threat_robots.capacity()));
     }
 
-    void reserve(int members, int capacity) {
+    void reserve(int members, int capacity, int obstacle_points) {
       size_for_clique(static_cast<size_t>(members), capacity);
       mf.reserve(members, capacity);
+      grow(obstacles, static_cast<size_t>(obstacle_points));
+      threat_obstacles.reserve(static_cast<size_t>(obstacle_points));
     }
 
     void prepare(const Observation& obs, int capacity) {
@@ -430,10 +450,10 @@ class GrfPredictive final : public Controller {
       if (sphi.size() < capacity) sphi.resize(capacity);
       grow(fu, capacity + 1);
       size_for_clique(obs.clique.size(), capacity);
-      // One member's obstacles at a time, but sized for the whole clique's: the
-      // headroom keeps a later, more crowded step from allocating.
+      // One member's obstacles at a time (sized at configure for the most a
+      // robot can perceive).
       size_t n_obst = 0;
-      for (const Agent& a : obs.clique) n_obst += a.obstacles.size();
+      for (const Agent& a : obs.clique) n_obst = std::max(n_obst, a.obstacles.size());
       grow(obstacles, n_obst);
       if (threat_obstacles.capacity() < n_obst) threat_obstacles.reserve(std::max(n_obst, 2 * threat_obstacles.capacity()));
     }
@@ -578,8 +598,7 @@ class GrfPredictive final : public Controller {
   double filter_margin_ = 0.03;
   int capacity_ = 1;
   std::shared_ptr<CliqueCache> shared_;  // the group's, when share_cliques
-  CliqueCache private_;                  // this robot's own, reset for every call
-  uint64_t private_snapshot_ = 0;
+  std::shared_ptr<CachePool> pool_;      // the group's caches for calls that do not share
   const Plugin* current_ = nullptr;  // the nested plugin being called, for fault messages
   static constexpr double kGuard = 1.2345678901234567e300;  // no control is ever this large
   Workspace ws_;

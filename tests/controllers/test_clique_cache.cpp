@@ -180,6 +180,68 @@ TEST(CliqueCache, RepeatedStepDoesNotAllocate) {
   EXPECT_EQ(n, 0);
 }
 
+TEST(CliqueCache, ReservedStepDoesNotAllocateTheFirstTime) {
+  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  // 30 members of 40 candidates with 3 neighbours each, 29 pairs: within the
+  // reservation, so even the first step allocates nothing. One member more
+  // than reserved must allocate (the probe sees the growth).
+  CliqueCache cache;
+  cache.reserve(30, 29, 40, 90);
+  std::vector<double> data(3 * 40, 1.0);
+  std::vector<MemberBlock*> blocks;
+  blocks.reserve(31);
+  auto step = [&](uint64_t snapshot, int members) {
+    blocks.clear();
+    for (int i = 0; i < members; ++i) {
+      const int32_t nb[] = {i + 1, i + 2, i + 3};
+      auto c = cache.claim_member(snapshot, i, 0, nb);
+      cache.publish(*c.block, Vec3::Zero(), Vec3::Zero(), 40, data.data(), data.data(), data.data(), data.data());
+      blocks.push_back(c.block);
+    }
+    for (size_t i = 0; i + 1 < blocks.size() && i < 29; ++i)
+      cache.publish(*cache.claim_pair(snapshot, *blocks[i], *blocks[i + 1]).block);
+  };
+  long first = 0, over = 0;
+  {
+    alloc_probe::Scope scope;
+    step(1, 30);
+    first = scope.count();
+  }
+  {
+    alloc_probe::Scope scope;
+    step(2, 31);
+    over = scope.count();
+  }
+  EXPECT_EQ(first, 0);
+  EXPECT_GT(over, 0);
+}
+
+TEST(CachePool, LeasesAreDistinctFreshAndReused) {
+  CachePool pool;
+  pool.reserve(2, 4, 6, 10, 12);
+  const CachePool::Lease a = pool.acquire(), b = pool.acquire();
+  EXPECT_NE(a.cache, b.cache);
+  EXPECT_NE(a.snapshot, b.snapshot);
+  // A block left by the last lease is not seen by the next one: its snapshot is new.
+  const int32_t nb[] = {1};
+  auto c = a.cache->claim_member(a.snapshot, 0, 0, nb);
+  ASSERT_TRUE(c.compute);
+  const double x[3] = {1, 2, 3};
+  a.cache->publish(*c.block, Vec3::Zero(), Vec3::Zero(), 1, x, x, x, x);
+  pool.release(a);
+  const CachePool::Lease again = pool.acquire();
+  EXPECT_EQ(again.cache, a.cache);  // the free one, no new cache
+  EXPECT_GT(again.snapshot, b.snapshot);
+  EXPECT_TRUE(again.cache->claim_member(again.snapshot, 0, 0, nb).compute);
+  // More leases at once than reserved still work (a new cache is made).
+  const CachePool::Lease extra = pool.acquire();
+  EXPECT_NE(extra.cache, again.cache);
+  EXPECT_NE(extra.cache, b.cache);
+  pool.release(b);
+  pool.release(again);
+  pool.release(extra);
+}
+
 TEST(CliqueCache, StopsSharingWhileNothingRepeatsAndMeasuresAgain) {
   CliqueCache cache;
   const int quiet = CliqueCache::kProbeEvery - 1;

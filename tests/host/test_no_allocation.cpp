@@ -1,5 +1,5 @@
-// The step loop allocates nothing once warmed up: perception, every robot's
-// control (the paper's controller and the baselines) and integration.
+// The step loop allocates nothing after the first step: perception, every
+// robot's control (the paper's controller and the baselines) and integration.
 #include <gtest/gtest.h>
 
 #include "gibbsflock/simulator.hpp"
@@ -28,18 +28,25 @@ TEST(NoAllocation, CounterSeesAllocations) {
   EXPECT_EQ(alloc_probe::self_check(), 4);
 }
 
-TEST(NoAllocation, WarmedUpStepsDoNotAllocate) {
+TEST(NoAllocation, StepsAfterTheFirstDoNotAllocate) {
   if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  // Warm up through the crossing (30 s: cliques, obstacle lists and the
-  // fallback's candidate sets reach their largest sizes), then count every
-  // remaining step of the run: the second door, the walls, the goals.
+  // Every buffer is sized before the loop (or, thread-wise, in the first
+  // step): count every step of the 80 s run after the first, through the
+  // crossing, both doors, the walls and the goals.
   for (const char* preset : {"grf_heuristic", "grf_uniform", "apf_heuristic", "olfati_saber", "vasarhelyi"}) {
-    EXPECT_EQ(allocations_in_steps(preset, 1, 600, 1000), 0) << preset;
+    EXPECT_EQ(allocations_in_steps(preset, 1, 1, 1599), 0) << preset;
   }
 }
 
 TEST(NoAllocation, WithThreads) {
   if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  // 16 robots: above the parallel threshold, so the worker pool dispatches every step.
-  EXPECT_EQ(allocations_in_steps("grf_heuristic_n8", 2, 700, 100, "doors_n8"), 0);
+  // 16 robots: above the parallel threshold, so the worker pool dispatches
+  // every step; the shared and the private caches are both in use.
+  EXPECT_EQ(allocations_in_steps("grf_heuristic_n8", 2, 1, 1599, "doors_n8"), 0);
+}
+
+TEST(NoAllocation, ImperfectSensing) {
+  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  // Noise, delay and packet loss: the held-state lists and the views are sized too.
+  EXPECT_EQ(allocations_in_steps("grf_heuristic", 2, 1, 1599, "doors_noisy"), 0);
 }

@@ -19,7 +19,8 @@
 
 // Bumped on any change to an interface header, a struct that crosses the
 // boundary or the manifest layout. Exact match required.
-#define GIBBSFLOCK_PLUGIN_ABI_VERSION 4u  // 2: ParamType::Strings; 3: Agent/BetaPoint age; 4: snapshot, group_shared
+#define GIBBSFLOCK_PLUGIN_ABI_VERSION 5u  // 2: ParamType::Strings; 3: Agent/BetaPoint age; 4: snapshot, group_shared;
+                                          // 5: SceneInfo robot_count, max_obstacle_points, threads
 
 #define GIBBSFLOCK_STR2(x) #x
 #define GIBBSFLOCK_STR(x) GIBBSFLOCK_STR2(x)
@@ -111,6 +112,13 @@ struct SceneInfo {
   std::string group;
   int group_index = -1;
   int group_count = 0;
+  // Sizes a controller can allocate its buffers for at configure time (set for
+  // controllers): robots in the scene, and the most beta-points one robot of
+  // this group can perceive in a step (one per static shape, every moving
+  // obstacle, every robot of the other groups).
+  int robot_count = 0;
+  int max_obstacle_points = 0;
+  int threads = 1;  // how many controllers of the scene may run at once
   Vec3 start = Vec3::Zero();
   Vec3 goal = Vec3::Zero();
   const World* world = nullptr;  // static obstacles, for planners (null while obstacles are built)

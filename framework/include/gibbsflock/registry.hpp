@@ -68,6 +68,8 @@ class HostBuildContext : public BuildContext {
  public:
   HostBuildContext(const Registry& registry, SceneInfo scene) : registry_(registry), scene_(std::move(scene)) {}
   const SceneInfo& scene() const override { return scene_; }
+  // For facts known only once every group is read (robot counts, obstacle bounds).
+  void set_scene(SceneInfo scene) { scene_ = std::move(scene); }
   Owned<Plugin> create_plugin(const PluginEntry& entry) const override;
   std::shared_ptr<void> group_shared(const std::string& key,
                                      const std::function<std::shared_ptr<void>()>& make) const override;

@@ -155,6 +155,12 @@ class Simulation {
   std::string scene_geometry_json() const;
 
  private:
+  // The most beta-points one robot of group g can perceive in a step.
+  int max_obstacle_points(int g) const {
+    return static_cast<int>(world_->shapes().size() + dynamic_.size()) + robot_count() -
+           groups_[static_cast<size_t>(g)].count;
+  }
+  static constexpr size_t kReservedNeighbours = 64;  // neighbour buffers reserved per robot (more grow them)
   void perceive();
   void perceive_view(int i);
   void build_clique(int i);

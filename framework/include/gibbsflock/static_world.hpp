@@ -40,7 +40,9 @@ class StaticWorld final : public World {
   std::vector<int> candidates(const Vec3& p, double range) const;
 
  private:
-  void candidates_into(const Vec3& p, double range, std::vector<int>& indices) const;
+  // Calls fn(shape index) for every broadphase candidate, in the tree's order.
+  template <class Fn>
+  void broadphase(const Vec3& p, double range, Fn&& fn) const;
   std::vector<std::shared_ptr<const StaticShape>> shapes_;
   std::vector<Opening> openings_;
   Vec3 arena_min_, arena_max_;

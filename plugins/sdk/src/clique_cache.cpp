@@ -214,6 +214,26 @@ CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const M
   return wait(found);
 }
 
+void CliqueCache::reserve(size_t members, size_t pairs, size_t count, size_t key_ids) {
+  std::lock_guard<SpinLock> lock(mutex_);
+  while (members_.size() < members) members_.emplace_back();
+  while (pairs_.size() < pairs) pairs_.emplace_back();
+  grow_table(member_slots_, members);
+  grow_table(pair_slots_, pairs);
+  if (keys_.capacity() < key_ids) keys_.reserve(key_ids);
+  // What publish() and claim_pair() take for blocks of `count` candidates.
+  const size_t c = count;
+  const size_t need = std::min(kReserveDoubles, members * (3 * padded(3 * c) + padded(c)) + pairs * padded(c * c));
+  size_t total = 0;
+  for (const Chunk& k : chunks_) total += k.size;
+  if (total < need) {
+    // One chunk, so that blocks are never skipped to a next chunk's start.
+    chunks_.clear();
+    add_chunk(need);
+  }
+  chunk_ = cursor_ = 0;
+}
+
 bool CliqueCache::shares(uint64_t snapshot) {
   std::lock_guard<SpinLock> lock(mutex_);
   begin(snapshot);
@@ -222,6 +242,39 @@ bool CliqueCache::shares(uint64_t snapshot) {
 
 void CliqueCache::publish(PairBlock& b) { b.state.store(1, std::memory_order_release); }
 void CliqueCache::abandon(PairBlock& b) { b.state.store(2, std::memory_order_release); }
+
+void CachePool::reserve(int caches, size_t members, size_t pairs, size_t count, size_t key_ids) {
+  std::lock_guard<SpinLock> lock(lock_);
+  members_ = std::max(members_, members);
+  pairs_ = std::max(pairs_, pairs);
+  count_ = std::max(count_, count);
+  keys_ = std::max(keys_, key_ids);
+  for (auto& c : caches_) c->reserve(members_, pairs_, count_, keys_);
+  while (caches_.size() < static_cast<size_t>(std::max(caches, 1))) add();
+}
+
+void CachePool::add() {
+  caches_.push_back(std::make_unique<CliqueCache>());
+  caches_.back()->reserve(members_, pairs_, count_, keys_);
+  free_.reserve(caches_.size());
+  free_.push_back(caches_.size() - 1);
+}
+
+CachePool::Lease CachePool::acquire() {
+  std::lock_guard<SpinLock> lock(lock_);
+  if (free_.empty()) add();
+  Lease l;
+  l.slot = free_.back();
+  free_.pop_back();
+  l.cache = caches_[l.slot].get();
+  l.snapshot = ++last_snapshot_;
+  return l;
+}
+
+void CachePool::release(const Lease& lease) {
+  std::lock_guard<SpinLock> lock(lock_);
+  free_.push_back(lease.slot);
+}
 
 int CliqueCache::member_blocks() const {
   std::lock_guard<SpinLock> lock(mutex_);

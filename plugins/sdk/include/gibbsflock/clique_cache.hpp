@@ -12,7 +12,7 @@
 // cycle) and reuse it.
 //
 // Identity with the unshared computation holds by construction: a controller
-// on its own uses a private cache of the same class, reset for every call, so
+// on its own uses a private cache of the same class, empty for every call, so
 // both paths run the same code on data at the same alignment (every array
 // starts on a 64-byte boundary, because Eigen's vectorised kernels peel to
 // alignment and would otherwise round the first entries differently).
@@ -147,6 +147,16 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
   void publish(PairBlock& block);
   void abandon(PairBlock& block);
 
+  // Sizes the storage, before the steps begin, for steps of up to `members`
+  // member blocks of up to `count` candidates each, `pairs` pair blocks and
+  // `key_ids` neighbour ids in all, so that such steps do not allocate. Only
+  // grows; arrays beyond kReserveDoubles (2 GiB... see below) are left to grow
+  // when a step needs them. Not to be called while a step runs.
+  void reserve(size_t members, size_t pairs, size_t count, size_t key_ids);
+  // The most array memory reserve() sets aside per cache: 2^25 doubles
+  // (256 MiB of address space; pages are touched only as steps use them).
+  static constexpr size_t kReserveDoubles = size_t{1} << 25;
+
   // Whether the group shares work in this step. Sharing costs locking and
   // cache traffic between the workers, which pays only when blocks are
   // reused: in a lattice (every clique a cross whose arms do not see each
@@ -193,6 +203,33 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
   };
   std::vector<Chunk> chunks_;
   size_t chunk_ = 0, cursor_ = 0;  // next free double: chunks_[chunk_].base + cursor_
+};
+
+// Caches for the calls that do not share (a robot alone, a step that computes
+// alone): one per call running at once, so that their memory is threads x one
+// clique rather than robots x one clique. A call leases a free one, with a
+// snapshot number never used before (so the cache starts empty), and returns
+// it. Which cache a call gets depends on timing; what it computes does not.
+class GIBBSFLOCK_SDK_LOCAL CachePool {
+ public:
+  struct Lease {
+    CliqueCache* cache = nullptr;
+    uint64_t snapshot = 0;
+    size_t slot = 0;
+  };
+  // At least `caches` caches, each reserved as CliqueCache::reserve; a cache
+  // made later (more calls at once than that) is reserved the same way.
+  void reserve(int caches, size_t members, size_t pairs, size_t count, size_t key_ids);
+  Lease acquire();
+  void release(const Lease& lease);
+
+ private:
+  void add();  // under the lock
+  SpinLock lock_;
+  std::vector<std::unique_ptr<CliqueCache>> caches_;
+  std::vector<size_t> free_;  // capacity: caches_.size()
+  uint64_t last_snapshot_ = 0;
+  size_t members_ = 0, pairs_ = 0, count_ = 0, keys_ = 0;
 };
 
 }  // namespace gibbsflock
