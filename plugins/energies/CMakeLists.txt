@@ -3,3 +3,10 @@ foreach(src ${plugin_sources})
   get_filename_component(name ${src} NAME_WE)
   gibbsflock_add_plugin(${name} ${src})
 endforeach()
+# inter_robot's pairwise loop is written to be vectorised. Two flags let the
+# compiler do it, and neither changes a computed value (IEEE operations, same
+# order; this is not -ffast-math): -fno-math-errno (sqrt need not set errno)
+# and -fno-trapping-math (it may evaluate both sides of a select, since no
+# code here enables floating-point traps).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/inter_robot.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

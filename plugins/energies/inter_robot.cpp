@@ -1,6 +1,7 @@
 // Inter-robot potential psi_ar (eq:Attraction and repulsion): repulsion below
 // r_f, attraction from r_f to k_t r_f, then a linear tail that keeps the
 // gradient continuous. Heuristic: eq:gradient of inter-robot plus damping.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -11,6 +12,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kTiny = 1e-9;  // below this distance n_ij is undefined [m]
+constexpr int kChunk = 64;       // candidates of a per batch (on the stack)
 
 class InterRobot final : public Energy {
  public:
@@ -30,6 +32,7 @@ class InterRobot final : public Energy {
     r_f_ = p.get_double("r_f");
     k_av_ = p.get_double("k_av");
     d_t_ = k_t_ * r_f_;
+    inv_r_f_ = 1.0 / r_f_;
     // The tail's constant slope and offset, so psi and its gradient are continuous at k_t r_f.
     tail_slope_ = -k_a_ * kPi / r_f_ * std::sin(kPi * k_t_);
     tail_offset_ = k_a_ * (1.0 + std::cos(kPi * k_t_));
@@ -50,20 +53,63 @@ class InterRobot final : public Energy {
     sum.total += u;
   }
 
+  // One branch-free loop down each column of out, which the compiler turns
+  // into SIMD code: the cosine is a polynomial (cos_pi below), not libm's
+  // scalar call, which was a third of a doors step and 43 % of a scale step
+  // (docs/performance.md).
   void add_pairwise(const Eigen::Ref<const Eigen::Matrix3Xd>& pa, const Eigen::Ref<const Eigen::Matrix3Xd>&,
                     const Eigen::Ref<const Eigen::Matrix3Xd>& pb, const Eigen::Ref<const Eigen::Matrix3Xd>&,
                     Eigen::Ref<Eigen::MatrixXd> out) const override {
     const Eigen::Index na = pa.cols(), nb = pb.cols();
-    for (Eigen::Index n = 0; n < nb; ++n) {  // column-major: inner loop down a column of out
-      for (Eigen::Index m = 0; m < na; ++m) out(m, n) += psi((pa.col(m) - pb.col(n)).norm());
+    // Locals, so the compiler knows the stores into out change none of them.
+    const double k_a = k_a_, inv_r_f = inv_r_f_, d_t = d_t_, slope = tail_slope_, offset = tail_offset_;
+    alignas(64) double xa[kChunk], ya[kChunk], za[kChunk], v[kChunk];
+    for (Eigen::Index m0 = 0; m0 < na; m0 += kChunk) {
+      const int k = static_cast<int>(std::min<Eigen::Index>(kChunk, na - m0));
+      // A chunk of a's candidates, coordinates side by side (the input is 3 x n).
+      for (int m = 0; m < k; ++m) {
+        xa[m] = pa(0, m0 + m);
+        ya[m] = pa(1, m0 + m);
+        za[m] = pa(2, m0 + m);
+      }
+      for (Eigen::Index n = 0; n < nb; ++n) {
+        const double bx = pb(0, n), by = pb(1, n), bz = pb(2, n);
+        for (int m = 0; m < k; ++m) {
+          const double dx = xa[m] - bx, dy = ya[m] - by, dz = za[m] - bz;
+          const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+          const double inner = k_a * (1.0 + cos_pi(std::min(d * inv_r_f, 2.0)));
+          const double tail = slope * (d - d_t) + offset;
+          v[m] = d <= d_t ? inner : tail;
+        }
+        out.col(n).segment(m0, k) += Eigen::Map<const Eigen::VectorXd>(v, k);
+      }
     }
   }
 
- private:
-  double psi(double d) const {
-    if (d <= d_t_) return k_a_ * (1.0 + std::cos(kPi * d / r_f_));
-    return tail_slope_ * (d - d_t_) + tail_offset_;
+  // cos(pi x) for 0 <= x <= 2, without branches. Folded to [0, 1] (cos(pi x)
+  // = cos(pi (2 - x))), then cos(pi x) = -sin(t) with t = pi (x - 1/2) in
+  // [-pi/2, pi/2], from sin's Taylor series to t^21: the next term is below
+  // 1.2e-18, so the result is within rounding (a few 1e-16) of the exact
+  // value, like libm's, but not bit-identical to it (InterRobot.CosPi*).
+  static double cos_pi(double x) {
+    const double f = std::min(x, 2.0 - x);
+    const double t = std::numbers::pi * (f - 0.5);
+    const double z = t * t;
+    // sin t = t (1 - z q(z)), q(z) = 1/3! - z/5! + ... - z^9/21!, Horner in z.
+    double q = -1.0 / 51090942171709440000.0;  // -1/21!
+    q = q * z + 1.0 / 121645100408832000.0;     // 1/19!
+    q = q * z - 1.0 / 355687428096000.0;        // -1/17!
+    q = q * z + 1.0 / 1307674368000.0;          // 1/15!
+    q = q * z - 1.0 / 6227020800.0;             // -1/13!
+    q = q * z + 1.0 / 39916800.0;               // 1/11!
+    q = q * z - 1.0 / 362880.0;                 // -1/9!
+    q = q * z + 1.0 / 5040.0;                   // 1/7!
+    q = q * z - 1.0 / 120.0;                    // -1/5!
+    q = q * z + 1.0 / 6.0;                      // 1/3!
+    return t * (z * q - 1.0);                   // -sin t
   }
+
+ private:
   // d psi / d d.
   double dpsi(double d) const {
     if (d <= d_t_) return -k_a_ * kPi / r_f_ * std::sin(kPi * d / r_f_);
@@ -71,7 +117,7 @@ class InterRobot final : public Energy {
   }
 
   double k_a_ = 12.0, k_t_ = 2.0, r_f_ = 0.421, k_av_ = 40.0;
-  double d_t_ = 0.842, tail_slope_ = 0.0, tail_offset_ = 24.0;
+  double d_t_ = 0.842, tail_slope_ = 0.0, tail_offset_ = 24.0, inv_r_f_ = 1.0 / 0.421;
 };
 
 }  // namespace
