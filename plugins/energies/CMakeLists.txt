@@ -9,4 +9,4 @@ endforeach()
 # and -fno-trapping-math (it may evaluate both sides of a select, since no
 # code here enables floating-point traps).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/inter_robot.cpp PROPERTIES
-  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
