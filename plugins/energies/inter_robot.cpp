@@ -71,6 +71,11 @@ class InterRobot final : public Energy {
             .open_lower(),
         ParamSpec::positive("r_f", 0.421, "m", "characteristic inter-robot distance r_f (energy minimum)"),
         ParamSpec::positive("k_av", 40.0, "1/s", "velocity damping gain k_av of the heuristic term"),
+        ParamSpec::choice("cosine", "polynomial", {"polynomial", "libm"},
+                          "how the pairwise matrices evaluate cos: polynomial (vectorised, within a few ulp of "
+                          "libm) or libm (std::cos per entry, 2-3x slower; the results of gibbsflock before "
+                          "issue 5's last change)")
+            .not_tunable(),
     };
   }
 
@@ -79,6 +84,7 @@ class InterRobot final : public Energy {
     k_t_ = p.get_double("k_t");
     r_f_ = p.get_double("r_f");
     k_av_ = p.get_double("k_av");
+    libm_cosine_ = p.get_string("cosine") == "libm";
     d_t_ = k_t_ * r_f_;
     inv_r_f_ = 1.0 / r_f_;
     // The tail's constant slope and offset, so psi and its gradient are continuous at k_t r_f.
@@ -109,6 +115,11 @@ class InterRobot final : public Energy {
                     const Eigen::Ref<const Eigen::Matrix3Xd>& pb, const Eigen::Ref<const Eigen::Matrix3Xd>&,
                     Eigen::Ref<Eigen::MatrixXd> out) const override {
     const Eigen::Index na = pa.cols(), nb = pb.cols();
+    if (libm_cosine_) {
+      for (Eigen::Index n = 0; n < nb; ++n)
+        for (Eigen::Index m = 0; m < na; ++m) out(m, n) += psi_libm((pa.col(m) - pb.col(n)).norm());
+      return;
+    }
     const Shape shape{k_a_, inv_r_f_, d_t_, tail_slope_, tail_offset_};
     alignas(64) double xa[kChunk], ya[kChunk], za[kChunk], v[kChunk];
     for (Eigen::Index m0 = 0; m0 < na; m0 += kChunk) {
@@ -128,6 +139,10 @@ class InterRobot final : public Energy {
 
 
  private:
+  double psi_libm(double d) const {
+    if (d <= d_t_) return k_a_ * (1.0 + std::cos(kPi * d / r_f_));
+    return tail_slope_ * (d - d_t_) + tail_offset_;
+  }
   // d psi / d d.
   double dpsi(double d) const {
     if (d <= d_t_) return -k_a_ * kPi / r_f_ * std::sin(kPi * d / r_f_);
@@ -135,6 +150,7 @@ class InterRobot final : public Energy {
   }
 
   double k_a_ = 12.0, k_t_ = 2.0, r_f_ = 0.421, k_av_ = 40.0;
+  bool libm_cosine_ = false;
   double d_t_ = 0.842, tail_slope_ = 0.0, tail_offset_ = 24.0, inv_r_f_ = 1.0 / 0.421;
 };
 

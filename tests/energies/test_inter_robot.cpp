@@ -223,6 +223,29 @@ TEST(InterRobot, CosPiPolynomialAgreesWithLibmEverywhere) {
   EXPECT_NEAR(psi_at(*e, d_t), 24.0, 1e-14);
 }
 
+TEST(InterRobot, LibmCosineIsTheFormulaBitForBitAndTheModesAgree) {
+  auto poly = make<Energy>("{type: inter_robot}");
+  auto libm = make<Energy>("{type: inter_robot, cosine: libm}");
+  Eigen::Matrix3Xd pa = 0.5 * Eigen::Matrix3Xd::Random(3, 70), pb = 0.5 * Eigen::Matrix3Xd::Random(3, 9);
+  Eigen::Matrix3Xd v = Eigen::Matrix3Xd::Zero(3, 70);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(70, 9), b = Eigen::MatrixXd::Zero(70, 9);
+  poly->add_pairwise(pa, v, pb, v.leftCols(9), a);
+  libm->add_pairwise(pa, v, pb, v.leftCols(9), b);
+  int differ = 0;
+  for (int m = 0; m < 70; ++m)
+    for (int n = 0; n < 9; ++n) {
+      const double d = (pa.col(m) - pb.col(n)).norm();
+      const double want = 12.0 * (1.0 + std::cos(std::numbers::pi * d / 0.421));
+      if (d <= 0.842) {
+        EXPECT_EQ(b(m, n), want) << m << "," << n;
+      }
+      EXPECT_NEAR(a(m, n), b(m, n), 4e-14);
+      differ += a(m, n) != b(m, n);
+    }
+  EXPECT_GT(differ, 0);  // the two are different evaluations, not one
+  EXPECT_THROW(make<Energy>("{type: inter_robot, cosine: fast}"), ConfigError);
+}
+
 TEST(InterRobot, BatchCrossesChunksInOrder) {
   // 150 x 3 candidates: more than one 64-row chunk, with a short last one;
   // every entry must equal the single-pair value at its own place.
