@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "support/plugin_test.hpp"
+#include "../../plugins/energies/inter_robot_kernel.hpp"
 
 namespace gibbsflock {
 namespace {
@@ -244,6 +245,35 @@ TEST(InterRobot, LibmCosineIsTheFormulaBitForBitAndTheModesAgree) {
     }
   EXPECT_GT(differ, 0);  // the two are different evaluations, not one
   EXPECT_THROW(make<Energy>("{type: inter_robot, cosine: fast}"), ConfigError);
+}
+
+TEST(InterRobot, KernelBuildsAgreeBitForBit) {
+  // The AVX2 and the baseline build of the kernel must compute the same bits
+  // (no fused multiply-add, same operation order), or results would depend on
+  // the machine. Also against a plain scalar evaluation of the same formula.
+  namespace k = inter_robot_kernel;
+  const k::Shape shape{12.0, 1.0 / 0.421, 0.842, 0.0, 24.0};
+  const int n = 1000;
+  std::vector<double> xa(n), ya(n), za(n), base(n), wide(n);
+  uint64_t state = 12345;
+  auto uniform = [&] {  // SplitMix-like, deterministic
+    state += 0x9E3779B97F4A7C15ULL;
+    uint64_t z = (state ^ (state >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  };
+  for (int m = 0; m < n; ++m) xa[m] = 1.2 * uniform() - 0.6, ya[m] = 1.2 * uniform() - 0.6, za[m] = 0.6 * uniform();
+  k::psi_column_baseline(shape, xa.data(), ya.data(), za.data(), 0.01, -0.02, 0.03, n, base.data());
+  if (__builtin_cpu_supports("avx2")) {
+    k::psi_column_avx2(shape, xa.data(), ya.data(), za.data(), 0.01, -0.02, 0.03, n, wide.data());
+    for (int m = 0; m < n; ++m) EXPECT_EQ(base[m], wide[m]) << m;
+  }
+  for (int m = 0; m < n; ++m) {
+    const double dx = xa[m] - 0.01, dy = ya[m] + 0.02, dz = za[m] - 0.03;
+    const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double want = d <= 0.842 ? 12.0 * (1.0 + k::cos_pi(std::min(d / 0.421 * 1.0, 2.0))) : 24.0;
+    EXPECT_NEAR(base[m], want, 1e-13) << m;
+  }
 }
 
 TEST(InterRobot, BatchCrossesChunksInOrder) {
