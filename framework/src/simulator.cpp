@@ -212,14 +212,15 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
   robot_cell_.assign(n, 0);
   cell_items_.assign(n, 0);
   // Room for every perception the step loop can meet, so that it never grows
-  // a buffer: obstacles exactly (a point per shape, per moving obstacle, per
-  // robot of another group); neighbours for the whole group up to 64 (robots
-  // packed at the lattice spacing see about 30 within r_s).
+  // a buffer: a point per shape and per moving obstacle; robots of the own
+  // group up to 64 and of other groups up to 128 (robots packed at the
+  // lattice spacing see about 30 within r_s; a bound by every robot of the
+  // scene would cost memory quadratic in N).
   for (size_t i = 0; i < n; ++i) {
     const size_t group = static_cast<size_t>(groups_[static_cast<size_t>(group_of_[i])].count);
     neighbours_[i].reserve(std::min<size_t>(group - 1, kReservedNeighbours));
     cliques_[i].reserve(std::min<size_t>(group, kReservedNeighbours + 1));
-    obstacles_[i].reserve(static_cast<size_t>(max_obstacle_points(group_of_[i])));
+    obstacles_[i].reserve(reserved_obstacle_points(group_of_[i]));
   }
 
   if (!exact_sensing_) {
@@ -235,10 +236,10 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
     }
     for (size_t i = 0; i < n; ++i) {
       const size_t group = static_cast<size_t>(groups_[static_cast<size_t>(group_of_[i])].count);
-      others_[i].reserve(n - group);
+      others_[i].reserve(std::min<size_t>(n - group, 2 * kReservedNeighbours));
       heard_[i].reserve(std::min<size_t>(n - 1, 2 * kReservedNeighbours));
       view_neighbours_[i].reserve(std::min<size_t>(group - 1, kReservedNeighbours));
-      view_obstacles_[i].reserve(static_cast<size_t>(max_obstacle_points(group_of_[i])));
+      view_obstacles_[i].reserve(reserved_obstacle_points(group_of_[i]));
     }
   }
 

@@ -25,6 +25,7 @@
 // min(group, 13) members and the most obstacles a robot can perceive; a larger
 // clique grows them, at least doubling.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <span>
@@ -40,6 +41,7 @@
 #include "gibbsflock/mean_field.hpp"
 #include "gibbsflock/reference.hpp"
 #include "gibbsflock/sampler.hpp"
+#include "gibbsflock/scratch_pool.hpp"
 
 namespace gibbsflock {
 namespace {
@@ -134,25 +136,34 @@ class GrfPredictive final : public Controller {
                                         : Fallback::kBestSampled;
     // One spare column per member block for the braking candidate.
     capacity_ = std::max(1, sampler_->capacity()) + (filter_enabled_ ? 1 : 0);
-    // Room for cliques of up to 13 members (a robot and 12 neighbours, the most
-    // that can touch it without overlapping) or the whole group if smaller, so
-    // that steady flight never allocates (a larger clique still grows them).
-    const int c_pre = std::clamp(ctx.scene().group_count, 1, 13);
-    ws_.reserve(c_pre, capacity_, std::max(0, ctx.scene().max_obstacle_points));
-    // The caches likewise: one call's blocks (every member, robot i's filtered
-    // one, every pair) in each of the group's private caches (one per thread),
-    // the whole group's in one step in the shared one.
-    const size_t c = static_cast<size_t>(c_pre), cap = static_cast<size_t>(capacity_);
-    const size_t members = c + 1, pairs = c * (c - 1) / 2, keys = members * (c - 1);
-    pool_ = std::static_pointer_cast<CachePool>(
-        ctx.group_shared("grf_predictive/private_caches", [] { return std::make_shared<CachePool>(); }));
-    pool_->reserve(ctx.scene().threads, members, pairs, cap, keys);
+    // Scratch (workspace, mean field, private cache) is leased per call from
+    // the group's pool, one per thread, so it can be sized here for any clique
+    // up to kReservedClique members (or the whole group) and the most
+    // obstacles a robot can perceive: no step allocates, and memory is
+    // threads x one clique.
+    const int c_call = std::clamp(ctx.scene().group_count, 1, kReservedClique);
+    const int capacity = capacity_, obstacles = std::max(0, ctx.scene().max_obstacle_points);
+    const size_t cap = static_cast<size_t>(capacity_);
+    auto blocks = [](size_t c) {  // one call's: every member and robot i's filtered one, every pair, their keys
+      return std::array<size_t, 3>{c + 1, c * (c - 1) / 2, (c + 1) * (c - 1)};
+    };
+    const auto call = blocks(static_cast<size_t>(c_call));
+    scratch_ = std::static_pointer_cast<ScratchPool<Scratch>>(
+        ctx.group_shared("grf_predictive/scratch", [] { return std::make_shared<ScratchPool<Scratch>>(); }));
+    scratch_->reserve(ctx.scene().threads, [=](Scratch& s) {
+      s.ws.reserve(c_call, capacity, obstacles);
+      s.cache.reserve(call[0], call[1], cap, call[2]);
+    });
+    // The shared cache holds a whole step of the group: sized for cliques of
+    // min(group, 13) members on average, and limited (CliqueCache::limit).
     shared_.reset();
     if (p.get_bool("share_cliques")) {
       shared_ = std::static_pointer_cast<CliqueCache>(
           ctx.group_shared("grf_predictive/clique_cache", [] { return std::make_shared<CliqueCache>(); }));
       const size_t g = static_cast<size_t>(std::max(1, ctx.scene().group_count));
-      shared_->reserve(g * members, g * pairs, cap, g * keys);
+      const auto step = blocks(static_cast<size_t>(std::clamp(ctx.scene().group_count, 1, 13)));
+      shared_->reserve(g * step[0], g * step[1], cap, g * step[2]);
+      shared_->limit();
     }
   }
 
@@ -161,20 +172,22 @@ class GrfPredictive final : public Controller {
   Vec3 compute(const Observation& obs, ControlReport& report) override {
     current_ = nullptr;
     try {
+      ScratchPool<Scratch>::Scoped scratch(*scratch_);  // returned however the call ends
+      ws_ = &(*scratch).ws;
       if (shared_ != nullptr && obs.snapshot != 0 && distinct_ids(obs) && shared_->shares(obs.snapshot)) {
         try {
-          return compute_inner(obs, report, *shared_, obs.snapshot, true);
+          Vec3 u;
+          if (compute_inner(obs, report, *shared_, obs.snapshot, true, u)) return u;
+          // Refused: the step's shared work reached its limit. Compute alone.
         } catch (const SharedWorkFailed&) {
-          // Another robot's computation of a block we need failed: redo ours
-          // alone, which meets (and names) the same fault if it is real.
+          // Another robot's computation of a block we need failed, or the
+          // step's shared work reached its limit: redo ours alone, which meets
+          // (and names) the same fault if it is real.
         }
       }
-      struct Leased {  // returned to the pool however the call ends
-        CachePool& pool;
-        CachePool::Lease lease;
-        ~Leased() { pool.release(lease); }
-      } leased{*pool_, pool_->acquire()};
-      return compute_inner(obs, report, *leased.lease.cache, leased.lease.snapshot, false);
+      Vec3 u;
+      compute_inner(obs, report, (*scratch).cache, scratch.serial(), false, u);  // a private cache never refuses
+      return u;
     } catch (const std::exception& e) {
       if (current_ == nullptr) throw;
       const bool is_sampler = current_ == static_cast<const Plugin*>(sampler_.get());
@@ -199,14 +212,18 @@ class GrfPredictive final : public Controller {
   // Steps 1-4 with the member and pair blocks taken from `cache`: the group's
   // (shared) or a private one (leased empty for this call). Both run the
   // same code on the same data, so the result is identical.
-  Vec3 compute_inner(const Observation& obs, ControlReport& report, CliqueCache& cache, uint64_t snapshot,
-                     bool shared) {
+  // Returns false (u unset) if the shared cache refused a claim.
+  bool compute_inner(const Observation& obs, ControlReport& report, CliqueCache& cache, uint64_t snapshot,
+                     bool shared, Vec3& u) {
     const int c = static_cast<int>(obs.clique.size());
     report = ControlReport{};
-    if (c == 0) return Vec3::Zero();
+    if (c == 0) {
+      u = Vec3::Zero();
+      return true;
+    }
     if (obs.reference == nullptr) throw std::invalid_argument("grf_predictive: the observation has no reference");
     const Limits& lim = obs.limits;
-    Workspace& w = ws_;
+    Workspace& w = *ws_;
     w.prepare(obs, capacity_);
     const ReferenceSample ref_now = obs.reference->sample(obs.t);
     const ReferenceSample ref_pred = obs.reference->sample(obs.t + horizon_);
@@ -246,6 +263,7 @@ class GrfPredictive final : public Controller {
       const std::span<const int32_t> keys(w.neighbour_keys.data(), static_cast<size_t>(nn));
       const Variant variant = (h != 0 && current_input_) ? kHeldInput : kSampled;
       auto claim = cache.claim_member(snapshot, key(h), variant, keys);
+      if (claim.refused) return false;
       if (claim.compute) {
         try {
           compute_member(obs, h, nn, variant, 0, ref_now, ref_pred, Vec3::Zero(), Vec3::Zero(), *claim.block, cache);
@@ -271,6 +289,7 @@ class GrfPredictive final : public Controller {
             w.neighbour_keys[static_cast<size_t>(nn++)] = key(w.order[static_cast<size_t>(k)]);
         auto claim = cache.claim_member(snapshot, key(0), kFiltered,
                                         std::span<const int32_t>(w.neighbour_keys.data(), static_cast<size_t>(nn)));
+        if (claim.refused) return false;
         if (claim.compute) {
           try {
             compute_member(obs, 0, 0, kFiltered, n, ref_now, ref_pred, self.u_g, self.u_avoid, *claim.block, cache);
@@ -302,6 +321,7 @@ class GrfPredictive final : public Controller {
           const MemberBlock& blo = *w.blocks[static_cast<size_t>(lo)];
           const MemberBlock& bhi = *w.blocks[static_cast<size_t>(hi)];
           auto claim = cache.claim_pair(snapshot, blo, bhi);
+          if (claim.refused) return false;
           const int64_t entries = static_cast<int64_t>(blo.count) * bhi.count;
           if (claim.compute) {
             try {
@@ -333,7 +353,8 @@ class GrfPredictive final : public Controller {
     report.iterations = r.sweeps;
     report.energy_evaluations = evaluations;
     report.reused_evaluations = reused;
-    return w.blocks[0]->controls().col(best);
+    u = w.blocks[0]->controls().col(best);
+    return true;
   }
 
   // Fills member h's block: its heuristic from its first `nn` neighbours in
@@ -346,7 +367,7 @@ class GrfPredictive final : public Controller {
   // reference x_r(t + H)). Computed in the workspace's scratch, then published.
   void compute_member(const Observation& obs, int h, int nn, Variant variant, int given, const ReferenceSample& ref_now,
                       const ReferenceSample& ref_pred, Vec3 u_g, Vec3 u_avoid, MemberBlock& block, CliqueCache& cache) {
-    Workspace& w = ws_;
+    Workspace& w = *ws_;
     const Agent& a = obs.clique[static_cast<size_t>(h)];
     const Limits& lim = obs.limits;
     const double h_pred = horizon_;
@@ -437,18 +458,24 @@ class GrfPredictive final : public Controller {
     }
 
     void reserve(int members, int capacity, int obstacle_points) {
+      size_for_candidates(capacity);
       size_for_clique(static_cast<size_t>(members), capacity);
       mf.reserve(members, capacity);
       grow(obstacles, static_cast<size_t>(obstacle_points));
       threat_obstacles.reserve(static_cast<size_t>(obstacle_points));
     }
 
-    void prepare(const Observation& obs, int capacity) {
+    // One member's candidates (su and fu with a guard column).
+    void size_for_candidates(int capacity) {
       grow(su, capacity + 1);
       grow(sp, capacity);
       grow(sv, capacity);
       if (sphi.size() < capacity) sphi.resize(capacity);
       grow(fu, capacity + 1);
+    }
+
+    void prepare(const Observation& obs, int capacity) {
+      size_for_candidates(capacity);
       size_for_clique(obs.clique.size(), capacity);
       // One member's obstacles at a time (sized at configure for the most a
       // robot can perceive).
@@ -470,7 +497,7 @@ class GrfPredictive final : public Controller {
   // If still none survives, the one of largest clearance (lowest index on
   // ties) among the last set examined is kept alone. Returns the new count.
   int safety_filter(const Observation& obs, int n) {
-    Workspace& w = ws_;
+    Workspace& w = *ws_;
     select_threats(obs);
     for (int m = 0; m < n; ++m) w.clearance[static_cast<size_t>(m)] = clearance(obs, w.fu.col(m));
     int kept = keep_passing(n);
@@ -509,7 +536,7 @@ class GrfPredictive final : public Controller {
   // passes the margin to the front, in order, and returns how many; none
   // passing leaves all as is.
   int keep_passing(int n) {
-    Workspace& w = ws_;
+    Workspace& w = *ws_;
     int kept = 0;
     for (int m = 0; m < n; ++m)
       if (w.clearance[static_cast<size_t>(m)] >= filter_margin_) w.fu.col(kept++) = w.fu.col(m);
@@ -534,7 +561,7 @@ class GrfPredictive final : public Controller {
   // a passing candidate still passes, and a failing one's clearance (what the
   // fallback ranks) is a minimum over threats only. It saves most of the work.
   void select_threats(const Observation& obs) {
-    Workspace& w = ws_;
+    Workspace& w = *ws_;
     const Agent& self = obs.clique[0];
     const Limits& lim = obs.limits;
     const double dt = obs.dt > 0.0 ? obs.dt : 0.05;
@@ -557,7 +584,7 @@ class GrfPredictive final : public Controller {
   }
 
   double clearance(const Observation& obs, const Vec3& u) const {
-    const Workspace& w = ws_;
+    const Workspace& w = *ws_;
     const Agent& self = obs.clique[0];
     const Limits& lim = obs.limits;
     const double dt = obs.dt > 0.0 ? obs.dt : 0.05;
@@ -598,10 +625,17 @@ class GrfPredictive final : public Controller {
   double filter_margin_ = 0.03;
   int capacity_ = 1;
   std::shared_ptr<CliqueCache> shared_;  // the group's, when share_cliques
-  std::shared_ptr<CachePool> pool_;      // the group's caches for calls that do not share
+  struct Scratch {
+    Workspace ws;
+    CliqueCache cache;  // private: for calls that do not share
+  };
+  std::shared_ptr<ScratchPool<Scratch>> scratch_;  // the group's, one per thread
+  Workspace* ws_ = nullptr;                        // the leased scratch's, during a call
+  // Cliques the scratch is sized for: the host reserves 64 neighbours per
+  // robot; robots packed at the lattice spacing see about 30 within r_s.
+  static constexpr int kReservedClique = 65;
   const Plugin* current_ = nullptr;  // the nested plugin being called, for fault messages
   static constexpr double kGuard = 1.2345678901234567e300;  // no control is ever this large
-  Workspace ws_;
 };
 
 }  // namespace gibbsflock

@@ -2,6 +2,7 @@
 // keys, one computation per key under threads, reset per snapshot, failure
 // propagation and the alignment the identity argument relies on.
 #include "gibbsflock/clique_cache.hpp"
+#include "gibbsflock/scratch_pool.hpp"
 
 #include <gtest/gtest.h>
 
@@ -216,30 +217,104 @@ TEST(CliqueCache, ReservedStepDoesNotAllocateTheFirstTime) {
   EXPECT_GT(over, 0);
 }
 
-TEST(CachePool, LeasesAreDistinctFreshAndReused) {
-  CachePool pool;
-  pool.reserve(2, 4, 6, 10, 12);
-  const CachePool::Lease a = pool.acquire(), b = pool.acquire();
-  EXPECT_NE(a.cache, b.cache);
-  EXPECT_NE(a.snapshot, b.snapshot);
-  // A block left by the last lease is not seen by the next one: its snapshot is new.
+TEST(ScratchPool, LeasesAreDistinctSizedAndReused) {
+  ScratchPool<CliqueCache> pool;
+  int sized = 0;
+  pool.reserve(2, [&](CliqueCache& c) {
+    ++sized;
+    c.reserve(4, 6, 10, 12);
+  });
+  EXPECT_EQ(sized, 2);
+  const auto a = pool.acquire(), b = pool.acquire();
+  EXPECT_NE(a.item, b.item);
+  EXPECT_NE(a.serial, b.serial);
+  // A block left by the last lease is not seen by the next one: its serial,
+  // used as the snapshot, is new.
   const int32_t nb[] = {1};
-  auto c = a.cache->claim_member(a.snapshot, 0, 0, nb);
+  auto c = a.item->claim_member(a.serial, 0, 0, nb);
   ASSERT_TRUE(c.compute);
   const double x[3] = {1, 2, 3};
-  a.cache->publish(*c.block, Vec3::Zero(), Vec3::Zero(), 1, x, x, x, x);
+  a.item->publish(*c.block, Vec3::Zero(), Vec3::Zero(), 1, x, x, x, x);
   pool.release(a);
-  const CachePool::Lease again = pool.acquire();
-  EXPECT_EQ(again.cache, a.cache);  // the free one, no new cache
-  EXPECT_GT(again.snapshot, b.snapshot);
-  EXPECT_TRUE(again.cache->claim_member(again.snapshot, 0, 0, nb).compute);
-  // More leases at once than reserved still work (a new cache is made).
-  const CachePool::Lease extra = pool.acquire();
-  EXPECT_NE(extra.cache, again.cache);
-  EXPECT_NE(extra.cache, b.cache);
+  const auto again = pool.acquire();
+  EXPECT_EQ(again.item, a.item);  // the free one, no new object
+  EXPECT_GT(again.serial, b.serial);
+  EXPECT_TRUE(again.item->claim_member(again.serial, 0, 0, nb).compute);
+  // More leases at once than reserved still work: a new object, sized too.
+  const auto extra = pool.acquire();
+  EXPECT_NE(extra.item, again.item);
+  EXPECT_NE(extra.item, b.item);
+  EXPECT_EQ(sized, 3);
   pool.release(b);
   pool.release(again);
   pool.release(extra);
+  {
+    // A scoped lease returns its object even when the scope throws.
+    try {
+      ScratchPool<CliqueCache>::Scoped s(pool);
+      throw 1;
+    } catch (int) {
+    }
+    const auto l1 = pool.acquire(), l2 = pool.acquire(), l3 = pool.acquire();
+    EXPECT_EQ(sized, 3);  // all three were free again
+    pool.release(l1);
+    pool.release(l2);
+    pool.release(l3);
+  }
+}
+
+TEST(CliqueCache, LimitedCacheRefusesPastItsLimitForTheRestOfTheStep) {
+  // Pairs of 2048 x 2048 candidates take 2^22 doubles each: after six member
+  // blocks the fourth pair would pass the limit of 2^24. That claim, and
+  // every later one of the step, is refused, and shares() says no; the next
+  // steps do not share, until a measuring step.
+  CliqueCache cache;
+  cache.reserve(8, 8, 2048, 8);
+  cache.limit();
+  ASSERT_TRUE(cache.shares(1));
+  std::vector<double> data(3 * 2048, 0.5);
+  std::vector<MemberBlock*> blocks;
+  for (int i = 0; i < 6; ++i) {
+    const int32_t nb[] = {i + 100};
+    auto c = cache.claim_member(1, i, 0, nb);
+    ASSERT_TRUE(c.compute);
+    ASSERT_FALSE(c.refused);
+    cache.publish(*c.block, Vec3::Zero(), Vec3::Zero(), 2048, data.data(), data.data(), data.data(), data.data());
+    blocks.push_back(c.block);
+  }
+  // 6 members take 6 x (3 x 6144 + 2048) = 122 880 doubles; then 3 pairs fit.
+  int made = 0;
+  for (size_t i = 0; i + 1 < blocks.size(); ++i) {
+    auto c = cache.claim_pair(1, *blocks[i], *blocks[i + 1]);
+    if (c.refused) {
+      EXPECT_EQ(c.block, nullptr);
+      break;
+    }
+    cache.publish(*c.block);
+    ++made;
+  }
+  EXPECT_EQ(made, 3);
+  const int32_t nb[] = {7};
+  EXPECT_TRUE(cache.claim_member(1, 40, 0, nb).refused);  // the step is full
+  EXPECT_FALSE(cache.shares(1));
+  EXPECT_FALSE(cache.shares(2));  // a full step counts as not worth sharing
+  EXPECT_FALSE(cache.claim_member(3, 40, 0, nb).refused);  // a new step starts empty
+}
+
+TEST(CliqueCache, LimitCountsMembersByTheirActualSize) {
+  // A member is counted at max_count_ while computed and at its own size once
+  // published: 700 members of 16 candidates fit (700 x 160 doubles), though
+  // 700 at the bound of 2048 would not (700 x 20 480 > 2^24).
+  CliqueCache cache;
+  cache.reserve(8, 8, 2048, 8);
+  cache.limit();
+  std::vector<double> data(3 * 16, 0.5);
+  for (int i = 0; i < 700; ++i) {
+    const int32_t nb[] = {i};
+    auto c = cache.claim_member(1, i, 0, nb);
+    ASSERT_FALSE(c.refused) << i;
+    cache.publish(*c.block, Vec3::Zero(), Vec3::Zero(), 16, data.data(), data.data(), data.data(), data.data());
+  }
 }
 
 TEST(CliqueCache, StopsSharingWhileNothingRepeatsAndMeasuresAgain) {

@@ -620,6 +620,37 @@ TEST(GrfPredictive, NoAllocationInSteadyState) {
   }
 }
 
+TEST(GrfPredictive, FirstCallDoesNotAllocateWithinTheSceneBounds) {
+  // configure() sizes everything from SceneInfo (group size, obstacle bound,
+  // threads), so even the first call of a scratch allocates nothing: with
+  // threads, a scratch may first be used long after the first step.
+  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  SceneInfo scene = testing::default_scene();
+  scene.group_count = 4;
+  scene.max_obstacle_points = 2;
+  scene.threads = 1;
+  Snapshot a;
+  a.add(Vec3(1.0, 0.0, 1.0), Vec3(0.15, 0.02, 0.0), Vec3(0.1, 0.0, 0.0),
+        {static_point(Vec3(1.2, 0.35, 1.0)), dynamic_point(Vec3(1.5, -0.1, 1.0), Vec3(-0.2, 0.0, 0.0))});
+  a.add(Vec3(1.3, 0.2, 1.05), Vec3(0.12, 0.0, 0.01), Vec3(0.0, 0.2, 0.0), {static_point(Vec3(1.3, 0.4, 1.0))});
+  a.add(Vec3(0.8, -0.3, 0.95), Vec3(0.1, 0.05, 0.0));
+  a.add(Vec3(0.7, 0.1, 1.2), Vec3(0.1, 0.0, 0.0));
+  for (const char* sampler : {"{type: heuristic_cone}", "{type: uniform}"}) {
+    for (const char* extra : {"safety_filter: {enabled: true, fallback: braking}", "neighbor_model: current_input"}) {
+      auto c = make<Controller>(controller(sampler, kAll, extra), scene);
+      const Observation o = a.observation();
+      ControlReport r;
+      long allocations = 0;
+      {
+        alloc_probe::Scope scope;
+        c->compute(o, r);
+        allocations = scope.count();
+      }
+      EXPECT_EQ(allocations, 0) << sampler << " " << extra;
+    }
+  }
+}
+
 TEST(GrfPredictive, EdgeCasesAndValidation) {
   auto c = make<Controller>(controller("{type: uniform}", kGoal));
   Observation empty;

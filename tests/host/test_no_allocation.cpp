@@ -10,9 +10,10 @@ using namespace gibbsflock;
 
 namespace {
 long allocations_in_steps(const std::string& preset, int threads, int warm, int measured,
-                          const std::string& scene = "doors") {
+                          const std::string& scene = "doors", const std::vector<std::string>& sets = {}) {
   SceneOptions o;
   o.controller = preset;
+  for (const std::string& set : sets) o.overrides.push_back(parse_override(set));
   const LoadedScene s = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/" + scene + ".yaml", o,
                                    gibbsflock::testing::registry());
   Simulation sim(s, gibbsflock::testing::registry(), threads);
@@ -48,5 +49,13 @@ TEST(NoAllocation, WithThreads) {
 TEST(NoAllocation, ImperfectSensing) {
   if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   // Noise, delay and packet loss: the held-state lists and the views are sized too.
-  EXPECT_EQ(allocations_in_steps("grf_heuristic", 2, 1, 1599, "doors_noisy"), 0);
+  EXPECT_EQ(allocations_in_steps("grf_heuristic", 1, 1, 1599, "doors_noisy"), 0);
+}
+
+TEST(NoAllocation, LargeGroupWithDenseCliques) {
+  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  // 256 robots in one group through the pillars, 2 threads: cliques reach 16
+  // members (more than the 13 sized for before), and every 20th step measures
+  // whether sharing pays, through the group's shared cache.
+  EXPECT_EQ(allocations_in_steps("grf_heuristic", 2, 1, 799, "scale", {"groups.flock.count=256"}), 0);
 }

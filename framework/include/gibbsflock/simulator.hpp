@@ -2,6 +2,7 @@
 // the metric accumulators. It knows interfaces only: no potential, sampler,
 // obstacle shape or control law.
 #pragma once
+#include <algorithm>
 #include <chrono>
 #include <memory>
 #include <stdexcept>
@@ -159,6 +160,12 @@ class Simulation {
   int max_obstacle_points(int g) const {
     return static_cast<int>(world_->shapes().size() + dynamic_.size()) + robot_count() -
            groups_[static_cast<size_t>(g)].count;
+  }
+  // What the host's perception buffers reserve for a robot of group g: every
+  // static and moving obstacle, and up to 128 robots of other groups.
+  size_t reserved_obstacle_points(int g) const {
+    const size_t others = static_cast<size_t>(robot_count() - groups_[static_cast<size_t>(g)].count);
+    return world_->shapes().size() + dynamic_.size() + std::min(others, 2 * kReservedNeighbours);
   }
   static constexpr size_t kReservedNeighbours = 64;  // neighbour buffers reserved per robot (more grow them)
   void perceive();

@@ -55,12 +55,15 @@ void CliqueCache::begin(uint64_t snapshot) {
   snapshot_ = snapshot;
   if (active_ && claims_ > 0) {
     const size_t reused = claims_ - members_used_ - pairs_used_;
-    if (static_cast<double>(reused) < kReuseToShare * static_cast<double>(claims_)) quiet_steps_ = kProbeEvery - 1;
+    if (full_ || static_cast<double>(reused) < kReuseToShare * static_cast<double>(claims_))
+      quiet_steps_ = kProbeEvery - 1;
   } else if (!active_) {
     --quiet_steps_;
   }
   active_ = quiet_steps_ <= 0;
   claims_ = 0;
+  full_ = false;
+  committed_ = 0;
   members_used_ = pairs_used_ = 0;
   keys_.clear();
   std::fill(member_slots_.begin(), member_slots_.end(), -1);
@@ -127,6 +130,8 @@ CliqueCache::Claim<MemberBlock> CliqueCache::claim_member(uint64_t snapshot, int
       }
     }
     if (found == nullptr) {
+      // A member block of at most max_count_ candidates (publish() settles it).
+      if (!take(member_doubles(max_count_))) return {nullptr, false, true};
       // Storage at least doubles when it must grow, so allocations become rare
       // as a run goes on (a step allocates only when it needs more than the
       // cache holds, which is 1-2x the busiest step before it).
@@ -162,6 +167,7 @@ void CliqueCache::publish(MemberBlock& b, const Vec3& u_g, const Vec3& u_avoid, 
   const size_t n3 = 3 * static_cast<size_t>(count);
   {
     std::lock_guard<SpinLock> lock(mutex_);
+    if (limited_) committed_ = committed_ - member_doubles(max_count_) + member_doubles(static_cast<size_t>(count));
     b.u = allocate(n3);
     b.p = allocate(n3);
     b.v = allocate(n3);
@@ -198,6 +204,7 @@ CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const M
       }
     }
     if (found == nullptr) {
+      if (!take(padded(static_cast<size_t>(a.count) * static_cast<size_t>(b.count)))) return {nullptr, false, true};
       if (pairs_used_ == pairs_.size())
         for (size_t k = std::max<size_t>(16, pairs_.size()); k > 0; --k) pairs_.emplace_back();
       PairBlock& e = pairs_[pairs_used_];
@@ -214,8 +221,19 @@ CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const M
   return wait(found);
 }
 
+bool CliqueCache::take(size_t doubles) {
+  if (!limited_) return true;
+  if (full_ || committed_ + doubles > kLimitDoubles) {
+    full_ = true;
+    return false;
+  }
+  committed_ += doubles;
+  return true;
+}
+
 void CliqueCache::reserve(size_t members, size_t pairs, size_t count, size_t key_ids) {
   std::lock_guard<SpinLock> lock(mutex_);
+  max_count_ = std::max(max_count_, count);
   while (members_.size() < members) members_.emplace_back();
   while (pairs_.size() < pairs) pairs_.emplace_back();
   grow_table(member_slots_, members);
@@ -223,7 +241,7 @@ void CliqueCache::reserve(size_t members, size_t pairs, size_t count, size_t key
   if (keys_.capacity() < key_ids) keys_.reserve(key_ids);
   // What publish() and claim_pair() take for blocks of `count` candidates.
   const size_t c = count;
-  const size_t need = std::min(kReserveDoubles, members * (3 * padded(3 * c) + padded(c)) + pairs * padded(c * c));
+  const size_t need = std::min(kLimitDoubles, members * (3 * padded(3 * c) + padded(c)) + pairs * padded(c * c));
   size_t total = 0;
   for (const Chunk& k : chunks_) total += k.size;
   if (total < need) {
@@ -237,44 +255,11 @@ void CliqueCache::reserve(size_t members, size_t pairs, size_t count, size_t key
 bool CliqueCache::shares(uint64_t snapshot) {
   std::lock_guard<SpinLock> lock(mutex_);
   begin(snapshot);
-  return active_;
+  return active_ && !full_;
 }
 
 void CliqueCache::publish(PairBlock& b) { b.state.store(1, std::memory_order_release); }
 void CliqueCache::abandon(PairBlock& b) { b.state.store(2, std::memory_order_release); }
-
-void CachePool::reserve(int caches, size_t members, size_t pairs, size_t count, size_t key_ids) {
-  std::lock_guard<SpinLock> lock(lock_);
-  members_ = std::max(members_, members);
-  pairs_ = std::max(pairs_, pairs);
-  count_ = std::max(count_, count);
-  keys_ = std::max(keys_, key_ids);
-  for (auto& c : caches_) c->reserve(members_, pairs_, count_, keys_);
-  while (caches_.size() < static_cast<size_t>(std::max(caches, 1))) add();
-}
-
-void CachePool::add() {
-  caches_.push_back(std::make_unique<CliqueCache>());
-  caches_.back()->reserve(members_, pairs_, count_, keys_);
-  free_.reserve(caches_.size());
-  free_.push_back(caches_.size() - 1);
-}
-
-CachePool::Lease CachePool::acquire() {
-  std::lock_guard<SpinLock> lock(lock_);
-  if (free_.empty()) add();
-  Lease l;
-  l.slot = free_.back();
-  free_.pop_back();
-  l.cache = caches_[l.slot].get();
-  l.snapshot = ++last_snapshot_;
-  return l;
-}
-
-void CachePool::release(const Lease& lease) {
-  std::lock_guard<SpinLock> lock(lock_);
-  free_.push_back(lease.slot);
-}
 
 int CliqueCache::member_blocks() const {
   std::lock_guard<SpinLock> lock(mutex_);

@@ -123,6 +123,7 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
   struct Claim {
     Block* block = nullptr;
     bool compute = false;  // the caller must fill the block, then publish() or abandon() it
+    bool refused = false;  // a limited cache is full for this step: compute alone (block is null)
   };
 
   CliqueCache();
@@ -150,12 +151,20 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
   // Sizes the storage, before the steps begin, for steps of up to `members`
   // member blocks of up to `count` candidates each, `pairs` pair blocks and
   // `key_ids` neighbour ids in all, so that such steps do not allocate. Only
-  // grows; arrays beyond kReserveDoubles (2 GiB... see below) are left to grow
-  // when a step needs them. Not to be called while a step runs.
+  // grows; array memory beyond kLimitDoubles is left to grow when a step
+  // needs it. Not to be called while a step runs.
   void reserve(size_t members, size_t pairs, size_t count, size_t key_ids);
-  // The most array memory reserve() sets aside per cache: 2^25 doubles
-  // (256 MiB of address space; pages are touched only as steps use them).
-  static constexpr size_t kReserveDoubles = size_t{1} << 25;
+  // The most array memory reserve() sets aside per cache, and what limit()
+  // allows a shared cache: 2^24 doubles (128 MiB of address space; pages are
+  // touched only as steps use them).
+  static constexpr size_t kLimitDoubles = size_t{1} << 24;
+  // Caps the arrays of one step at kLimitDoubles (for a group's shared cache:
+  // a step of a large group could otherwise hold every block of every robot,
+  // e.g. 1 GB for grf_uniform at N = 1000). A claim that would pass it is
+  // refused (Claim::refused; not an exception, which would allocate), and so
+  // is every later claim of that step, and shares() says no: the callers
+  // compute alone. The next kProbeEvery - 1 steps then do not share.
+  void limit() { limited_ = true; }
 
   // Whether the group shares work in this step. Sharing costs locking and
   // cache traffic between the workers, which pays only when blocks are
@@ -179,6 +188,8 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
 
  private:
   void begin(uint64_t snapshot);  // under the lock
+  bool take(size_t doubles);      // under the lock: counts against the limit; false when full
+  size_t member_doubles(size_t count) const { return 3 * padded(3 * count) + padded(count); }
   double* allocate(size_t doubles);  // under the lock; 64-byte aligned, stable for the step
   void add_chunk(size_t doubles);
   template <class Block>
@@ -191,6 +202,10 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
   StableBlocks<PairBlock> pairs_;
   size_t members_used_ = 0, pairs_used_ = 0;
   size_t claims_ = 0;     // claim_member + claim_pair calls since the snapshot began
+  bool limited_ = false;  // limit() was called
+  bool full_ = false;     // this step reached the limit
+  size_t committed_ = 0;  // doubles this step's blocks take (a member being computed: at most)
+  size_t max_count_ = 0;  // candidates per member block, for the limit (from reserve)
   bool active_ = true;    // this step shares (the first step does)
   int quiet_steps_ = 0;   // steps left to compute alone before the next measurement
   std::vector<int32_t> keys_;         // neighbour ids of every member block, side by side
@@ -203,33 +218,6 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
   };
   std::vector<Chunk> chunks_;
   size_t chunk_ = 0, cursor_ = 0;  // next free double: chunks_[chunk_].base + cursor_
-};
-
-// Caches for the calls that do not share (a robot alone, a step that computes
-// alone): one per call running at once, so that their memory is threads x one
-// clique rather than robots x one clique. A call leases a free one, with a
-// snapshot number never used before (so the cache starts empty), and returns
-// it. Which cache a call gets depends on timing; what it computes does not.
-class GIBBSFLOCK_SDK_LOCAL CachePool {
- public:
-  struct Lease {
-    CliqueCache* cache = nullptr;
-    uint64_t snapshot = 0;
-    size_t slot = 0;
-  };
-  // At least `caches` caches, each reserved as CliqueCache::reserve; a cache
-  // made later (more calls at once than that) is reserved the same way.
-  void reserve(int caches, size_t members, size_t pairs, size_t count, size_t key_ids);
-  Lease acquire();
-  void release(const Lease& lease);
-
- private:
-  void add();  // under the lock
-  SpinLock lock_;
-  std::vector<std::unique_ptr<CliqueCache>> caches_;
-  std::vector<size_t> free_;  // capacity: caches_.size()
-  uint64_t last_snapshot_ = 0;
-  size_t members_ = 0, pairs_ = 0, count_ = 0, keys_ = 0;
 };
 
 }  // namespace gibbsflock
