@@ -74,6 +74,31 @@ TEST(CliqueCache, NewSnapshotStartsEmpty) {
   EXPECT_EQ(cache.claim_member(2, 0, 0, {}).block->u_g.x(), 2.0);
 }
 
+TEST(CliqueCache, StaleSlotsOfEarlierStepsAreNeitherFoundNorInTheWay) {
+  // The table is not cleared between steps. Step 1 fills it with 40 keys;
+  // step 2 claims 12 of those and 12 new ones, all computed afresh, then finds
+  // each of its 24 again; step 3 (fewer blocks than the stale indices)
+  // finds none of step 2's.
+  CliqueCache cache;
+  const double x[3] = {1, 2, 3};
+  auto claim = [&](uint64_t snap, int32_t id, int32_t nb) {
+    const int32_t n[] = {nb};
+    auto c = cache.claim_member(snap, id, 0, n);
+    if (c.compute) cache.publish(*c.block, Vec3::Zero(), Vec3::Zero(), 1, x, x, x, x);
+    return c;
+  };
+  for (int i = 0; i < 40; ++i) ASSERT_TRUE(claim(1, i, 7).compute);
+  for (int i = 0; i < 12; ++i) EXPECT_TRUE(claim(2, i, 7).compute) << i;
+  for (int i = 0; i < 12; ++i) EXPECT_TRUE(claim(2, 100 + i, 8).compute) << i;
+  for (int i = 0; i < 12; ++i) EXPECT_FALSE(claim(2, i, 7).compute) << i;
+  for (int i = 0; i < 12; ++i) EXPECT_FALSE(claim(2, 100 + i, 8).compute) << i;
+  EXPECT_EQ(cache.member_blocks(), 24);
+  EXPECT_TRUE(claim(3, 105, 8).compute);
+  EXPECT_TRUE(claim(3, 3, 7).compute);
+  EXPECT_FALSE(claim(3, 105, 8).compute);
+  EXPECT_EQ(cache.member_blocks(), 2);
+}
+
 TEST(CliqueCache, PairsAreKeyedByOrderedMemberBlocks) {
   CliqueCache cache;
   auto a = cache.claim_member(1, 0, 0, {});

@@ -32,19 +32,32 @@ void grow_table(std::vector<int32_t>& slots, size_t used) {
   if (slots.size() < want) slots.assign(want, -1);
 }
 
+}  // namespace
+
+// Whether slot s holds a block of this step. Slots are not cleared between
+// steps (that was a memset of the whole table per call): a slot is live if its
+// index is one of this step's blocks and that block sits in this slot. A
+// lookup cannot miss a block behind a stale slot: a block of this step went
+// to the first free-or-stale slot of its probe sequence, and live slots stay
+// live for the whole step.
+template <class Blocks>
+bool CliqueCache::live(const std::vector<int32_t>& slots, size_t s, size_t used, const Blocks& blocks) {
+  const int32_t k = slots[s];
+  return k >= 0 && static_cast<size_t>(k) < used && blocks[static_cast<size_t>(k)].slot == static_cast<int32_t>(s);
+}
+
 // Doubles the table and re-inserts blocks 0..used-1 by their hash.
-template <class HashOf>
-void rehash(std::vector<int32_t>& slots, size_t used, HashOf hash_of) {
+template <class Blocks, class HashOf>
+void CliqueCache::rehash(std::vector<int32_t>& slots, size_t used, Blocks& blocks, HashOf hash_of) {
   slots.assign(slots.size() * 2, -1);
   const size_t mask = slots.size() - 1;
   for (size_t k = 0; k < used; ++k) {
     size_t s = hash_of(k) & mask;
     while (slots[s] >= 0) s = (s + 1) & mask;
     slots[s] = static_cast<int32_t>(k);
+    blocks[k].slot = static_cast<int32_t>(s);
   }
 }
-
-}  // namespace
 
 CliqueCache::CliqueCache() = default;
 CliqueCache::~CliqueCache() = default;
@@ -66,8 +79,6 @@ void CliqueCache::begin(uint64_t snapshot) {
   committed_ = 0;
   members_used_ = pairs_used_ = 0;
   keys_.clear();
-  std::fill(member_slots_.begin(), member_slots_.end(), -1);
-  std::fill(pair_slots_.begin(), pair_slots_.end(), -1);
   chunk_ = cursor_ = 0;
 }
 
@@ -120,9 +131,8 @@ CliqueCache::Claim<MemberBlock> CliqueCache::claim_member(uint64_t snapshot, int
     const size_t mask = member_slots_.size() - 1;
     size_t slot = member_hash(id, variant, neighbours) & mask;
     for (;; slot = (slot + 1) & mask) {
-      const int32_t k = member_slots_[slot];
-      if (k < 0) break;
-      MemberBlock& b = members_[static_cast<size_t>(k)];
+      if (!live(member_slots_, slot, members_used_, members_)) break;
+      MemberBlock& b = members_[static_cast<size_t>(member_slots_[slot])];
       if (b.id == id && b.variant == variant && b.key_length == static_cast<int>(neighbours.size()) &&
           std::equal(neighbours.begin(), neighbours.end(), keys_.begin() + static_cast<std::ptrdiff_t>(b.key_offset))) {
         found = &b;
@@ -139,6 +149,7 @@ CliqueCache::Claim<MemberBlock> CliqueCache::claim_member(uint64_t snapshot, int
         for (size_t k = std::max<size_t>(16, members_.size()); k > 0; --k) members_.emplace_back();
       MemberBlock& b = members_[members_used_];
       member_slots_[slot] = static_cast<int32_t>(members_used_++);
+      b.slot = static_cast<int32_t>(slot);
       b.id = id;
       b.variant = variant;
       b.key_offset = keys_.size();
@@ -151,7 +162,7 @@ CliqueCache::Claim<MemberBlock> CliqueCache::claim_member(uint64_t snapshot, int
       // Keep the table at most half full; a rehash happens only when a step
       // holds more blocks than any step before.
       if (2 * (members_used_ + 1) > member_slots_.size())
-        rehash(member_slots_, members_used_, [&](size_t k) {
+        rehash(member_slots_, members_used_, members_, [&](size_t k) {
           const MemberBlock& e = members_[k];
           return member_hash(e.id, e.variant,
                              std::span<const int32_t>(keys_.data() + e.key_offset, static_cast<size_t>(e.key_length)));
@@ -195,9 +206,8 @@ CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const M
     const size_t mask = pair_slots_.size() - 1;
     size_t slot = pair_hash(&a, &b) & mask;
     for (;; slot = (slot + 1) & mask) {
-      const int32_t k = pair_slots_[slot];
-      if (k < 0) break;
-      PairBlock& e = pairs_[static_cast<size_t>(k)];
+      if (!live(pair_slots_, slot, pairs_used_, pairs_)) break;
+      PairBlock& e = pairs_[static_cast<size_t>(pair_slots_[slot])];
       if (e.a == &a && e.b == &b) {
         found = &e;
         break;
@@ -209,12 +219,13 @@ CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const M
         for (size_t k = std::max<size_t>(16, pairs_.size()); k > 0; --k) pairs_.emplace_back();
       PairBlock& e = pairs_[pairs_used_];
       pair_slots_[slot] = static_cast<int32_t>(pairs_used_++);
+      e.slot = static_cast<int32_t>(slot);
       e.a = &a;
       e.b = &b;
       e.psi = allocate(static_cast<size_t>(a.count) * static_cast<size_t>(b.count));
       e.state.store(0, std::memory_order_relaxed);
       if (2 * (pairs_used_ + 1) > pair_slots_.size())
-        rehash(pair_slots_, pairs_used_, [&](size_t k) { return pair_hash(pairs_[k].a, pairs_[k].b); });
+        rehash(pair_slots_, pairs_used_, pairs_, [&](size_t k) { return pair_hash(pairs_[k].a, pairs_[k].b); });
       return {&e, true};
     }
   }

@@ -57,6 +57,7 @@ struct GIBBSFLOCK_SDK_LOCAL MemberBlock {
   friend class CliqueCache;
   size_t key_offset = 0;  // neighbour ids in the cache's key pool
   int key_length = 0;
+  int32_t slot = -1;      // its place in the cache's table
   std::atomic<int> state{0};  // 0 being computed, 1 ready, 2 failed
 };
 
@@ -70,6 +71,7 @@ struct GIBBSFLOCK_SDK_LOCAL PairBlock {
 
  private:
   friend class CliqueCache;
+  int32_t slot = -1;  // its place in the cache's table
   std::atomic<int> state{0};
 };
 
@@ -189,6 +191,10 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
  private:
   void begin(uint64_t snapshot);  // under the lock
   bool take(size_t doubles);      // under the lock: counts against the limit; false when full
+  template <class Blocks>
+  static bool live(const std::vector<int32_t>& slots, size_t s, size_t used, const Blocks& blocks);
+  template <class Blocks, class HashOf>
+  static void rehash(std::vector<int32_t>& slots, size_t used, Blocks& blocks, HashOf hash_of);
   size_t member_doubles(size_t count) const { return 3 * padded(3 * count) + padded(count); }
   double* allocate(size_t doubles);  // under the lock; 64-byte aligned, stable for the step
   void add_chunk(size_t doubles);
