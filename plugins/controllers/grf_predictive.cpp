@@ -20,10 +20,11 @@
 // weakness"; docs/deviations.md, "Safety in crowded crossings").
 // Member blocks and pair matrices go through a CliqueCache: the group's one
 // (share_cliques, exact perception) so that each is computed once per step for
-// the whole group, or a private one leased from the group's pool (one per
-// thread). Every buffer is sized at configure time for cliques of up to
-// min(group, 13) members and the most obstacles a robot can perceive; a larger
-// clique grows them, at least doubling.
+// the whole group, or a private one. The private cache and the workspace are
+// scratch leased per call from the group's ScratchPool (one per thread), sized
+// at configure time for cliques of up to min(group, 65) members and the most
+// obstacles a robot can perceive; a larger clique grows them, at least
+// doubling.
 #include <algorithm>
 #include <array>
 #include <cmath>

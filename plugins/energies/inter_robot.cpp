@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kTiny = 1e-9;  // below this distance n_ij is undefined [m]
-constexpr int kChunk = 64;       // candidates of a per batch (on the stack)
+constexpr int kChunk = 64;       // candidates of the first block per batch (on the stack)
 using inter_robot_kernel::Shape;
 // Picked once, when the plugin loads, by the CPU it runs on.
 const inter_robot_kernel::PsiColumn psi_column = inter_robot_kernel::pick_psi_column();
@@ -29,8 +29,8 @@ class InterRobot final : public Energy {
         ParamSpec::positive("k_av", 40.0, "1/s", "velocity damping gain k_av of the heuristic term"),
         ParamSpec::choice("cosine", "polynomial", {"polynomial", "libm"},
                           "how the pairwise matrices evaluate cos: polynomial (vectorised, within a few ulp of "
-                          "libm) or libm (std::cos per entry, 2-3x slower; the results of gibbsflock before "
-                          "issue 5's last change)")
+                          "libm) or libm (std::cos per entry, 2-3x slower; exactly the evaluation used before "
+                          "the polynomial, docs/deviations.md)")
             .not_tunable(),
     };
   }
@@ -92,7 +92,6 @@ class InterRobot final : public Energy {
       }
     }
   }
-
 
  private:
   double psi_libm(double d) const {
