@@ -34,6 +34,12 @@ foreach(src ${test_sources})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 endforeach()
 
+# The inter_robot kernel test compiles the plugin's kernel header: with the
+# plugin's flags (plugins/energies/CMakeLists.txt), so that it checks the
+# vectorised builds that ship.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/energies/test_inter_robot.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
+
 # The distributed tests read metrics.json.
 if(GIBBSFLOCK_DDS)
   file(GLOB dds_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/distributed/test_*.cpp)

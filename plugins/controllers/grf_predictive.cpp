@@ -181,9 +181,8 @@ class GrfPredictive final : public Controller {
           if (compute_inner(obs, report, *shared_, obs.snapshot, true, u)) return u;
           // Refused: the step's shared work reached its limit. Compute alone.
         } catch (const SharedWorkFailed&) {
-          // Another robot's computation of a block we need failed, or the
-          // step's shared work reached its limit: redo ours alone, which meets
-          // (and names) the same fault if it is real.
+          // Another robot's computation of a block we need failed: redo ours
+          // alone, which meets (and names) the same fault if it is real.
         }
       }
       Vec3 u;

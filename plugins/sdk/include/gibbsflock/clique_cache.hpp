@@ -175,8 +175,9 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
   // step found at least kReuseToShare of its claims already there; after a
   // step below that, the next kProbeEvery - 1 steps compute alone and the one
   // after measures again. Counts and step numbers decide, not timing, so the
-  // decision is the same for any thread count (and the controls are
-  // identical either way).
+  // decision is the same for any thread count, unless a step reaches the
+  // limit: which claims are then refused depends on timing, and so can the
+  // reuse statistic and the decision. The controls are identical either way.
   bool shares(uint64_t snapshot);
   static constexpr double kReuseToShare = 0.1;
   static constexpr int kProbeEvery = 20;
