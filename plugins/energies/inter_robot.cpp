@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kTiny = 1e-9;  // below this distance n_ij is undefined [m]
-constexpr int kChunk = 64;       // candidates of the first block per batch (on the stack)
+constexpr int kChunk = 64;       // candidates of pa per batch (on the stack)
 using inter_robot_kernel::Shape;
 // Picked once, when the plugin loads, by the CPU it runs on.
 const inter_robot_kernel::PsiColumn psi_column = inter_robot_kernel::pick_psi_column();
@@ -64,7 +64,7 @@ class InterRobot final : public Energy {
   }
 
   // One branch-free loop down each column of out, which the compiler turns
-  // into SIMD code: the cosine is a polynomial (cos_pi below), not libm's
+  // into SIMD code (inter_robot_kernel.hpp): the cosine is a polynomial, not libm's
   // scalar call, which was a third of a doors step and 43 % of a scale step
   // (docs/performance.md).
   void add_pairwise(const Eigen::Ref<const Eigen::Matrix3Xd>& pa, const Eigen::Ref<const Eigen::Matrix3Xd>&,

@@ -271,7 +271,7 @@ TEST(InterRobot, KernelBuildsAgreeBitForBit) {
   for (int m = 0; m < n; ++m) {
     const double dx = xa[m] - 0.01, dy = ya[m] + 0.02, dz = za[m] - 0.03;
     const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double want = d <= 0.842 ? 12.0 * (1.0 + k::cos_pi(std::min(d / 0.421 * 1.0, 2.0))) : 24.0;
+    const double want = d <= 0.842 ? 12.0 * (1.0 + k::cos_pi(std::min(d / 0.421, 2.0))) : 24.0;
     EXPECT_NEAR(base[m], want, 1e-13) << m;
   }
 }
