@@ -53,13 +53,21 @@ SourceLoc loc_of(const YAML::Mark& m, const std::string& file) {
 // A scene has thousands of nodes at most; aliases can multiply a few lines
 // into billions (a "YAML bomb"), so the expansion is counted and capped.
 constexpr size_t kMaxNodes = 1'000'000;
+// Scenes nest a few levels; an alias inside its own anchor (`a: &a [*a]`)
+// makes yaml-cpp's node graph cyclic, which would recurse until the stack
+// overflows. The cap also bounds the recursion of deep but finite documents.
+constexpr int kMaxDepth = 64;
 
-ConfigNode convert(const YAML::Node& n, const std::string& file, const std::string& path, size_t& budget) {
+ConfigNode convert(const YAML::Node& n, const std::string& file, const std::string& path, size_t& budget,
+                   int depth = 0) {
   ConfigNode out;
   out.loc = loc_of(n.Mark(), file);
   if (budget == 0)
     throw ConfigError(out.loc, path, "the document expands to more than " + std::to_string(kMaxNodes) +
                                          " nodes (aliases repeated too often?)");
+  if (depth > kMaxDepth)
+    throw ConfigError(out.loc, path, "the document nests deeper than " + std::to_string(kMaxDepth) +
+                                         " levels (an alias used inside its own anchor?)");
   --budget;
   switch (n.Type()) {
     case YAML::NodeType::Null:
@@ -74,7 +82,7 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const std::stri
     case YAML::NodeType::Sequence: {
       out.kind = ConfigNode::Kind::Sequence;
       size_t k = 0;
-      for (const auto& item : n) out.items.push_back(convert(item, file, path + "[" + std::to_string(k++) + "]", budget));
+      for (const auto& item : n) out.items.push_back(convert(item, file, path + "[" + std::to_string(k++) + "]", budget, depth + 1));
       break;
     }
     case YAML::NodeType::Map:
@@ -84,7 +92,7 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const std::stri
         if (!kv.first.IsScalar()) throw ConfigError(kl, path, "a mapping key must be a plain name");
         const std::string key = kv.first.Scalar();
         if (out.get(key)) throw ConfigError(kl, path.empty() ? key : path + "." + key, "duplicate key '" + key + "'");
-        out.entries.push_back(ConfigEntry{key, convert(kv.second, file, path.empty() ? key : path + "." + key, budget)});
+        out.entries.push_back(ConfigEntry{key, convert(kv.second, file, path.empty() ? key : path + "." + key, budget, depth + 1)});
         out.key_locs.push_back(kl);
       }
       break;

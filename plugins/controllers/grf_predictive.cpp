@@ -71,6 +71,12 @@ class GrfPredictive final : public Controller {
             {
                 ParamSpec::positive("tolerance", 1e-6, "", "stop when a sweep changes no q by this much or more"),
                 ParamSpec::integer("max_iterations", 50, 1, 100000, "most mean-field sweeps per step").not_tunable(),
+                ParamSpec::positive("memory_mb", 1024, "MiB",
+                                    "most memory one robot's step may take for its pair matrices (candidates x "
+                                    "candidates doubles per pair of clique members within r_s): a sampler whose one "
+                                    "pair exceeds it is a configuration error, a clique needing more stops the run "
+                                    "with an error naming it")
+                    .not_tunable(),
             },
             "mean-field inference (Algorithm 1)"),
         ParamSpec::plugin("sampler", "sampler", "candidate controls of every clique member"),
@@ -113,6 +119,7 @@ class GrfPredictive final : public Controller {
     const Params& inference = p.get_section("inference");
     options_.tolerance = inference.get_double("tolerance");
     options_.max_iterations = static_cast<int>(inference.get_int("max_iterations"));
+    memory_mb_ = inference.get_double("memory_mb");
     sampler_ = ctx.create<Sampler>(p.get_plugin("sampler"));
     energies_.clear();
     pairwise_.clear();
@@ -137,6 +144,18 @@ class GrfPredictive final : public Controller {
                                         : Fallback::kBestSampled;
     // One spare column per member block for the braking candidate.
     capacity_ = std::max(1, sampler_->capacity()) + (filter_enabled_ ? 1 : 0);
+    // Checked before anything is sized by the capacity: a grid of 360 x 360
+    // directions and 100 magnitudes would otherwise reserve gigabytes here
+    // and ask for petabytes at the first pair.
+    if (pair_mib(capacity_, capacity_) > memory_mb_) {
+      std::ostringstream msg;
+      msg << "the sampler offers up to " << capacity_ << " candidates per robot"
+          << (filter_enabled_ ? " (with the safety filter's braking candidate)" : "") << ": one pair matrix of "
+          << capacity_ << " x " << capacity_ << " doubles takes " << pair_mib(capacity_, capacity_)
+          << " MiB, more than inference.memory_mb (" << memory_mb_
+          << " MiB); use fewer candidates (k_theta, k_phi, n_u) or raise inference.memory_mb";
+      p.fail("sampler", msg.str());
+    }
     // Scratch (workspace, mean field, private cache) is leased per call from
     // the group's pool, one per thread, so it can be sized here for any clique
     // up to kReservedClique members (or the whole group) and the most
@@ -197,6 +216,10 @@ class GrfPredictive final : public Controller {
   }
 
  private:
+  static double pair_mib(int64_t rows, int64_t cols) {
+    return static_cast<double>(rows) * static_cast<double>(cols) * sizeof(double) / (1024.0 * 1024.0);
+  }
+
   // Member block variants (part of the cache key).
   enum Variant : int32_t { kSampled = 0, kHeldInput = 1, kFiltered = 2 };
 
@@ -314,6 +337,23 @@ class GrfPredictive final : public Controller {
 
     // 2b. Pairwise matrices of the members within r_s of each other.
     if (!pairwise_.empty()) {
+      // Their memory, checked before any is claimed (and on the shared and
+      // private paths alike, so the outcome does not depend on sharing).
+      double mib = 0.0;
+      int pairs = 0;
+      for (int a = 0; a < c; ++a)
+        for (int b = a + 1; b < c; ++b)
+          if (w.near[static_cast<size_t>(a * c + b)]) {
+            mib += pair_mib(w.count[static_cast<size_t>(a)], w.count[static_cast<size_t>(b)]);
+            ++pairs;
+          }
+      if (mib > memory_mb_) {
+        std::ostringstream msg;
+        msg << "the clique of " << c << " members has " << pairs << " pairs within r_s whose pair matrices take "
+            << mib << " MiB, more than inference.memory_mb (" << memory_mb_
+            << " MiB); use fewer candidates or raise inference.memory_mb";
+        throw std::runtime_error(msg.str());
+      }
       for (int a = 0; a < c; ++a)
         for (int b = a + 1; b < c; ++b) {
           if (!w.near[static_cast<size_t>(a * c + b)]) continue;
@@ -624,6 +664,7 @@ class GrfPredictive final : public Controller {
   double filter_horizon_ = 0.5;
   double filter_margin_ = 0.03;
   int capacity_ = 1;
+  double memory_mb_ = 1024.0;  // inference.memory_mb
   std::shared_ptr<CliqueCache> shared_;  // the group's, when share_cliques
   struct Scratch {
     Workspace ws;

@@ -651,6 +651,51 @@ TEST(GrfPredictive, FirstCallDoesNotAllocateWithinTheSceneBounds) {
   }
 }
 
+// inference.memory_mb bounds the pair matrices: one pair of the sampler's
+// largest sets at configuration time, a clique's pairs within r_s per call.
+TEST(GrfPredictive, MemoryLimitIsCheckedAtConfigurationAndPerClique) {
+  auto message = [](const std::string& yaml) -> std::string {
+    try {
+      make<Controller>(yaml);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // 124 candidates: one pair matrix is 124 * 124 * 8 B = 0.1173 MiB.
+  const std::string one_pair = message(controller("{type: uniform}", kGoal, "inference: {memory_mb: 0.1}"));
+  EXPECT_NE(one_pair.find("inference"), std::string::npos) << one_pair;
+  EXPECT_NE(one_pair.find("124 candidates"), std::string::npos) << one_pair;
+  EXPECT_NE(one_pair.find("more than inference.memory_mb (0.1 MiB)"), std::string::npos) << one_pair;
+  // The largest grid the sampler accepts is refused by the default (it would
+  // otherwise reserve gigabytes, then ask for petabytes at the first pair).
+  const std::string grid = message(controller("{type: uniform, k_theta: 360, k_phi: 360, n_u: 100}", kGoal));
+  EXPECT_NE(grid.find("more than inference.memory_mb (1024 MiB)"), std::string::npos) << grid;
+  EXPECT_NE(grid.find("sampler"), std::string::npos) << grid;
+
+  // 0.25 MiB holds two pairs (0.2346 MiB) but not three (0.3519 MiB).
+  auto c = make<Controller>(controller("{type: uniform}", "energies: [{type: inter_robot}, {type: goal_position}]",
+                                       "inference: {memory_mb: 0.25}"));
+  Snapshot s;
+  s.add(Vec3(0.0, 0.0, 1.0), Vec3(0.1, 0.0, 0.0));
+  s.add(Vec3(0.4, 0.0, 1.0), Vec3(0.1, 0.05, 0.0));
+  s.add(Vec3(-0.4, 0.0, 1.0), Vec3(0.05, 0.0, 0.0));  // sees robot 0, not robot 1
+  ControlReport rep;
+  c->compute(s.observation(), rep);
+  EXPECT_EQ(rep.energy_evaluations, 3 * 124 + 2 * 124 * 124);
+  s.agents[2].state.p = Vec3(0.2, 0.35, 1.0);  // now within r_s of both: three pairs
+  try {
+    c->compute(s.observation(), rep);
+    ADD_FAILURE() << "three pairs of 0.1173 MiB were accepted under 0.25 MiB";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("the clique of 3 members has 3 pairs within r_s"), std::string::npos)
+        << e.what();
+  }
+  // Without pairwise energies there are no pair matrices to bound.
+  auto unary_only = make<Controller>(controller("{type: uniform}", kGoal, "inference: {memory_mb: 0.2}"));
+  EXPECT_NO_THROW(unary_only->compute(s.observation(), rep));
+}
+
 TEST(GrfPredictive, EdgeCasesAndValidation) {
   auto c = make<Controller>(controller("{type: uniform}", kGoal));
   Observation empty;

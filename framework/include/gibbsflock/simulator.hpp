@@ -162,12 +162,17 @@ class Simulation {
            groups_[static_cast<size_t>(g)].count;
   }
   // What the host's perception buffers reserve for a robot of group g: every
-  // static and moving obstacle, and up to 128 robots of other groups.
+  // static and moving obstacle up to 256, and up to 128 robots of other
+  // groups. Capped because these buffers are per robot: a forest of 10^4
+  // trees would otherwise reserve 10^4 points for each of 10^3 robots, when
+  // a robot perceives only those within r_s.
   size_t reserved_obstacle_points(int g) const {
     const size_t others = static_cast<size_t>(robot_count() - groups_[static_cast<size_t>(g)].count);
-    return world_->shapes().size() + dynamic_.size() + std::min(others, 2 * kReservedNeighbours);
+    return std::min(world_->shapes().size() + dynamic_.size(), kReservedShapePoints) +
+           std::min(others, 2 * kReservedNeighbours);
   }
-  static constexpr size_t kReservedNeighbours = 64;  // neighbour buffers reserved per robot (more grow them)
+  static constexpr size_t kReservedNeighbours = 64;    // neighbour buffers reserved per robot (more grow them)
+  static constexpr size_t kReservedShapePoints = 256;  // obstacle points reserved per robot (more grow them)
   void perceive();
   void perceive_view(int i);
   void build_clique(int i);
