@@ -51,24 +51,38 @@ SourceLoc loc_of(const YAML::Mark& m, const std::string& file) {
 }
 
 // A scene has thousands of nodes at most; aliases can multiply a few lines
-// into billions (a "YAML bomb"), so the expansion is counted and capped.
+// into billions (a "YAML bomb"), so the expansion is counted and capped, in
+// nodes and in the bytes of the scalars and keys copied (a long scalar
+// repeated through a few levels of aliases is gigabytes in few nodes).
 constexpr size_t kMaxNodes = 1'000'000;
+constexpr size_t kMaxBytes = size_t{64} << 20;
 // Scenes nest a few levels; an alias inside its own anchor (`a: &a [*a]`)
 // makes yaml-cpp's node graph cyclic, which would recurse until the stack
 // overflows. The cap also bounds the recursion of deep but finite documents.
 constexpr int kMaxDepth = 64;
 
-ConfigNode convert(const YAML::Node& n, const std::string& file, const std::string& path, size_t& budget,
+struct Budget {
+  size_t nodes = kMaxNodes;
+  size_t bytes = kMaxBytes;
+  void charge(const SourceLoc& loc, const std::string& path, size_t text) {
+    if (text > bytes)
+      throw ConfigError(loc, path, "the document expands to more than " + std::to_string(kMaxBytes >> 20) +
+                                       " MiB of text (aliases repeated too often?)");
+    bytes -= text;
+  }
+};
+
+ConfigNode convert(const YAML::Node& n, const std::string& file, const std::string& path, Budget& budget,
                    int depth = 0) {
   ConfigNode out;
   out.loc = loc_of(n.Mark(), file);
-  if (budget == 0)
+  if (budget.nodes == 0)
     throw ConfigError(out.loc, path, "the document expands to more than " + std::to_string(kMaxNodes) +
                                          " nodes (aliases repeated too often?)");
   if (depth > kMaxDepth)
     throw ConfigError(out.loc, path, "the document nests deeper than " + std::to_string(kMaxDepth) +
                                          " levels (an alias used inside its own anchor?)");
-  --budget;
+  --budget.nodes;
   switch (n.Type()) {
     case YAML::NodeType::Null:
     case YAML::NodeType::Undefined:
@@ -76,6 +90,7 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const std::stri
       break;
     case YAML::NodeType::Scalar:
       out.kind = ConfigNode::Kind::Scalar;
+      budget.charge(out.loc, path, n.Scalar().size());
       out.scalar = n.Scalar();
       out.quoted = n.Tag() == "!";
       break;
@@ -90,6 +105,7 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const std::stri
       for (const auto& kv : n) {
         const SourceLoc kl = loc_of(kv.first.Mark(), file);
         if (!kv.first.IsScalar()) throw ConfigError(kl, path, "a mapping key must be a plain name");
+        budget.charge(kl, path, kv.first.Scalar().size());
         const std::string key = kv.first.Scalar();
         if (out.get(key)) throw ConfigError(kl, path.empty() ? key : path + "." + key, "duplicate key '" + key + "'");
         out.entries.push_back(ConfigEntry{key, convert(kv.second, file, path.empty() ? key : path + "." + key, budget, depth + 1)});
@@ -103,7 +119,7 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const std::stri
 ConfigNode parse(const std::string& text, const std::string& origin) {
   try {
     YAML::Node root = YAML::Load(text);
-    size_t budget = kMaxNodes;
+    Budget budget;
     return convert(root, origin, "", budget);
   } catch (const YAML::ParserException& e) {
     SourceLoc l = loc_of(e.mark, origin);

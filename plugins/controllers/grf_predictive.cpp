@@ -71,11 +71,13 @@ class GrfPredictive final : public Controller {
             {
                 ParamSpec::positive("tolerance", 1e-6, "", "stop when a sweep changes no q by this much or more"),
                 ParamSpec::integer("max_iterations", 50, 1, 100000, "most mean-field sweeps per step").not_tunable(),
-                ParamSpec::positive("memory_mb", 1024, "MiB",
-                                    "most memory one robot's step may take for its pair matrices (candidates x "
-                                    "candidates doubles per pair of clique members within r_s): a sampler whose one "
-                                    "pair exceeds it is a configuration error, a clique needing more stops the run "
-                                    "with an error naming it")
+                ParamSpec::real("memory_mib", 1024, "MiB", 0.0, 1 << 20,
+                                "most memory one call may take for its pair matrices (candidates x candidates "
+                                "doubles per pair of clique members within r_s) and candidate buffers; per "
+                                "concurrent call, and each thread's scratch keeps the largest it has needed. A "
+                                "configuration whose largest possible pair (with the scratch sized at configure) "
+                                "exceeds it is an error, and so is a clique needing more at run time")
+                    .open_lower()
                     .not_tunable(),
             },
             "mean-field inference (Algorithm 1)"),
@@ -119,7 +121,7 @@ class GrfPredictive final : public Controller {
     const Params& inference = p.get_section("inference");
     options_.tolerance = inference.get_double("tolerance");
     options_.max_iterations = static_cast<int>(inference.get_int("max_iterations"));
-    memory_mb_ = inference.get_double("memory_mb");
+    memory_mib_ = inference.get_double("memory_mib");
     sampler_ = ctx.create<Sampler>(p.get_plugin("sampler"));
     energies_.clear();
     pairwise_.clear();
@@ -146,15 +148,25 @@ class GrfPredictive final : public Controller {
     capacity_ = std::max(1, sampler_->capacity()) + (filter_enabled_ ? 1 : 0);
     // Checked before anything is sized by the capacity: a grid of 360 x 360
     // directions and 100 magnitudes would otherwise reserve gigabytes here
-    // and ask for petabytes at the first pair.
-    if (pair_mib(capacity_, capacity_) > memory_mb_) {
-      std::ostringstream msg;
-      msg << "the sampler offers up to " << capacity_ << " candidates per robot"
-          << (filter_enabled_ ? " (with the safety filter's braking candidate)" : "") << ": one pair matrix of "
-          << capacity_ << " x " << capacity_ << " doubles takes " << pair_mib(capacity_, capacity_)
-          << " MiB, more than inference.memory_mb (" << memory_mb_
-          << " MiB); use fewer candidates (k_theta, k_phi, n_u) or raise inference.memory_mb";
-      p.fail("sampler", msg.str());
+    // and ask for petabytes at the first pair. The largest pair that can
+    // occur: none without pairwise energies or in a group of one; robot i's
+    // candidates against a neighbour's held input with current_input.
+    {
+      const int c_call = std::clamp(ctx.scene().group_count, 1, kReservedClique);
+      const bool pairs = !pairwise_.empty() && ctx.scene().group_count != 1;
+      const int64_t cap = capacity_, pair_cols = current_input_ ? 1 : cap;
+      const double pair = pairs ? mib(cap * pair_cols) : 0.0;
+      const double scratch = mib(cap * candidate_doubles(c_call));
+      if (pair + scratch > memory_mib_) {
+        std::ostringstream msg;
+        msg << "the sampler offers up to " << capacity_ << " candidates per robot"
+            << (filter_enabled_ ? " (one more with the safety filter)" : "") << ": ";
+        if (pairs) msg << "one pair matrix of " << cap << " x " << pair_cols << " doubles takes " << pair << " MiB and ";
+        msg << "the candidate buffers for cliques of up to " << c_call << " members take " << scratch
+            << " MiB, more than inference.memory_mib (" << memory_mib_
+            << " MiB); use fewer candidates (k_theta, k_phi, n_u) or raise inference.memory_mib";
+        p.fail("sampler", msg.str());
+      }
     }
     // Scratch (workspace, mean field, private cache) is leased per call from
     // the group's pool, one per thread, so it can be sized here for any clique
@@ -216,9 +228,13 @@ class GrfPredictive final : public Controller {
   }
 
  private:
-  static double pair_mib(int64_t rows, int64_t cols) {
-    return static_cast<double>(rows) * static_cast<double>(cols) * sizeof(double) / (1024.0 * 1024.0);
-  }
+  static double mib(int64_t doubles) { return static_cast<double>(doubles) * sizeof(double) / (1024.0 * 1024.0); }
+  // Doubles per candidate in the buffers of a clique of c members: per
+  // member, its cached block (controls, positions, velocities: 9; unary: 1)
+  // and its mean-field unary and belief (2); once, the workspace's candidate
+  // matrices (su, sp, sv, fu: 12) and unary and clearance (2).
+  static constexpr int64_t kMemberDoubles = 12, kCallDoubles = 14;
+  static int64_t candidate_doubles(int64_t c) { return kMemberDoubles * c + kCallDoubles; }
 
   // Member block variants (part of the cache key).
   enum Variant : int32_t { kSampled = 0, kHeldInput = 1, kFiltered = 2 };
@@ -331,29 +347,33 @@ class GrfPredictive final : public Controller {
       total += w.count[static_cast<size_t>(h)];
     }
     evaluations += total;
+    // The memory of this call's pair matrices and candidate buffers, checked
+    // before the mean field is sized or any pair is claimed, and on the
+    // shared and private paths alike (so the outcome does not depend on
+    // sharing or threads).
+    {
+      int64_t doubles = kMemberDoubles * total + kCallDoubles * int64_t{capacity_}, pairs = 0;
+      if (!pairwise_.empty())
+        for (int a = 0; a < c; ++a)
+          for (int b = a + 1; b < c; ++b)
+            if (w.near[static_cast<size_t>(a * c + b)]) {
+              doubles += static_cast<int64_t>(w.count[static_cast<size_t>(a)]) * w.count[static_cast<size_t>(b)];
+              ++pairs;
+            }
+      if (mib(doubles) > memory_mib_) {
+        std::ostringstream msg;
+        msg << "the clique of " << c << " members (" << pairs << " pairs within r_s) needs " << mib(doubles)
+            << " MiB for its pair matrices and candidate buffers, more than inference.memory_mib (" << memory_mib_
+            << " MiB); use fewer candidates or raise inference.memory_mib";
+        throw std::runtime_error(msg.str());
+      }
+    }
 
     w.mf.reset(std::span<const int>(w.count.data(), static_cast<size_t>(c)));
     for (int h = 0; h < c; ++h) w.mf.unary(h) = w.blocks[static_cast<size_t>(h)]->unary();
 
     // 2b. Pairwise matrices of the members within r_s of each other.
     if (!pairwise_.empty()) {
-      // Their memory, checked before any is claimed (and on the shared and
-      // private paths alike, so the outcome does not depend on sharing).
-      double mib = 0.0;
-      int pairs = 0;
-      for (int a = 0; a < c; ++a)
-        for (int b = a + 1; b < c; ++b)
-          if (w.near[static_cast<size_t>(a * c + b)]) {
-            mib += pair_mib(w.count[static_cast<size_t>(a)], w.count[static_cast<size_t>(b)]);
-            ++pairs;
-          }
-      if (mib > memory_mb_) {
-        std::ostringstream msg;
-        msg << "the clique of " << c << " members has " << pairs << " pairs within r_s whose pair matrices take "
-            << mib << " MiB, more than inference.memory_mb (" << memory_mb_
-            << " MiB); use fewer candidates or raise inference.memory_mb";
-        throw std::runtime_error(msg.str());
-      }
       for (int a = 0; a < c; ++a)
         for (int b = a + 1; b < c; ++b) {
           if (!w.near[static_cast<size_t>(a * c + b)]) continue;
@@ -664,7 +684,7 @@ class GrfPredictive final : public Controller {
   double filter_horizon_ = 0.5;
   double filter_margin_ = 0.03;
   int capacity_ = 1;
-  double memory_mb_ = 1024.0;  // inference.memory_mb
+  double memory_mib_ = 1024.0;  // inference.memory_mib
   std::shared_ptr<CliqueCache> shared_;  // the group's, when share_cliques
   struct Scratch {
     Workspace ws;

@@ -1,7 +1,7 @@
 # args: run {scene} --out {tmp}/out --quiet
 # exit: 4
 # expect: the clique of
-# expect: more than inference.memory_mb (0.2 MiB); use fewer candidates or raise inference.memory_mb
+# expect: more than inference.memory_mib (0.2 MiB); use fewer candidates or raise inference.memory_mib
 # expect: group purple, robot
 # absent: {tmp}/out/metrics.json
 name: mini
@@ -25,4 +25,4 @@ groups:
     jitter: 0.05
     goal: [3, -1.5, 1.2]
     reference: {type: waypoints, speed: 0.25, points: [[1, -1.5, 1.2], [3, -1.5, 1.2]]}
-    controller: {type: grf_predictive, inference: {memory_mb: 0.2}, sampler: {type: uniform}, energies: [{type: inter_robot}, {type: goal_position}]}
+    controller: {type: grf_predictive, inference: {memory_mib: 0.2}, sampler: {type: uniform}, energies: [{type: inter_robot}, {type: goal_position}]}

@@ -1,7 +1,7 @@
 # args: run {scene} --out {tmp}/out --quiet
 # exit: 2
 # expect: groups.purple.controller.sampler: the sampler offers up to 6444200 candidates per robot
-# expect: more than inference.memory_mb (1024 MiB); use fewer candidates (k_theta, k_phi, n_u) or raise inference.memory_mb
+# expect: more than inference.memory_mib (1024 MiB); use fewer candidates (k_theta, k_phi, n_u) or raise inference.memory_mib
 # absent: {tmp}/out
 name: mini
 seed: 1

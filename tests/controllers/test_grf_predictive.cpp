@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <string>
@@ -651,8 +652,9 @@ TEST(GrfPredictive, FirstCallDoesNotAllocateWithinTheSceneBounds) {
   }
 }
 
-// inference.memory_mb bounds the pair matrices: one pair of the sampler's
-// largest sets at configuration time, a clique's pairs within r_s per call.
+// inference.memory_mib bounds a call's pair matrices and candidate buffers:
+// the largest possible pair and the configure-time scratch when configured,
+// the clique's actual pairs within r_s and candidates per call.
 TEST(GrfPredictive, MemoryLimitIsCheckedAtConfigurationAndPerClique) {
   auto message = [](const std::string& yaml) -> std::string {
     try {
@@ -662,38 +664,62 @@ TEST(GrfPredictive, MemoryLimitIsCheckedAtConfigurationAndPerClique) {
     }
     return "";
   };
-  // 124 candidates: one pair matrix is 124 * 124 * 8 B = 0.1173 MiB.
-  const std::string one_pair = message(controller("{type: uniform}", kGoal, "inference: {memory_mb: 0.1}"));
-  EXPECT_NE(one_pair.find("inference"), std::string::npos) << one_pair;
-  EXPECT_NE(one_pair.find("124 candidates"), std::string::npos) << one_pair;
-  EXPECT_NE(one_pair.find("more than inference.memory_mb (0.1 MiB)"), std::string::npos) << one_pair;
+  const char* kPairwise = "energies: [{type: inter_robot}, {type: goal_position}]";
+  // 124 candidates: one pair is 124 * 124 * 8 B = 0.1173 MiB; the scratch of
+  // a one-member clique (group size unknown) 124 * 26 * 8 B = 0.0246 MiB.
+  const std::string one_pair = message(controller("{type: uniform}", kPairwise, "inference: {memory_mib: 0.14}"));
+  EXPECT_NE(one_pair.find("test.sampler: the sampler offers up to 124 candidates per robot: one pair matrix of 124 x "
+                          "124 doubles takes 0.11731 MiB and the candidate buffers for cliques of up to 1 members "
+                          "take 0.0245972 MiB, more than inference.memory_mib (0.14 MiB)"),
+            std::string::npos)
+      << one_pair;
+  EXPECT_EQ(message(controller("{type: uniform}", kPairwise, "inference: {memory_mib: 0.15}")), "");
+  // No pairwise energy, or neighbours holding their input: no 124 x 124 pair.
+  EXPECT_EQ(message(controller("{type: uniform}", kGoal, "inference: {memory_mib: 0.03}")), "");
+  EXPECT_EQ(message(controller("{type: uniform}", kPairwise, "neighbor_model: current_input, inference: {memory_mib: 0.03}")),
+            "");
   // The largest grid the sampler accepts is refused by the default (it would
   // otherwise reserve gigabytes, then ask for petabytes at the first pair).
   const std::string grid = message(controller("{type: uniform, k_theta: 360, k_phi: 360, n_u: 100}", kGoal));
-  EXPECT_NE(grid.find("more than inference.memory_mb (1024 MiB)"), std::string::npos) << grid;
-  EXPECT_NE(grid.find("sampler"), std::string::npos) << grid;
+  EXPECT_NE(grid.find("offers up to 6444200 candidates"), std::string::npos) << grid;
+  EXPECT_NE(grid.find("more than inference.memory_mib (1024 MiB)"), std::string::npos) << grid;
 
-  // 0.25 MiB holds two pairs (0.2346 MiB) but not three (0.3519 MiB).
-  auto c = make<Controller>(controller("{type: uniform}", "energies: [{type: inter_robot}, {type: goal_position}]",
-                                       "inference: {memory_mb: 0.25}"));
+  // Per call, from the actual counts (a cone offers fewer than its
+  // capacity): pair entries = evaluations - candidates, 12 doubles per
+  // candidate and 14 per candidate of the capacity. Six members at the
+  // vertices of an octahedron (0.28 or 0.4 m apart, all within r_s): 15
+  // pairs, more than the one capacity x capacity pair configure allows for.
   Snapshot s;
-  s.add(Vec3(0.0, 0.0, 1.0), Vec3(0.1, 0.0, 0.0));
-  s.add(Vec3(0.4, 0.0, 1.0), Vec3(0.1, 0.05, 0.0));
-  s.add(Vec3(-0.4, 0.0, 1.0), Vec3(0.05, 0.0, 0.0));  // sees robot 0, not robot 1
+  for (const Vec3& d : {Vec3(0.2, 0, 0), Vec3(-0.2, 0, 0), Vec3(0, 0.2, 0), Vec3(0, -0.2, 0), Vec3(0, 0, 0.2),
+                        Vec3(0, 0, -0.2)})
+    s.add(Vec3(0.0, 0.0, 1.0) + d, Vec3(0.1, 0.0, 0.0));
+  const std::string cone = "{type: heuristic_cone, k_u: 0.5}";
   ControlReport rep;
-  c->compute(s.observation(), rep);
-  EXPECT_EQ(rep.energy_evaluations, 3 * 124 + 2 * 124 * 124);
-  s.agents[2].state.p = Vec3(0.2, 0.35, 1.0);  // now within r_s of both: three pairs
+  make<Controller>(controller(cone, kPairwise))->compute(s.observation(), rep);
+  const int64_t capacity = make<Sampler>(cone)->capacity();
+  ASSERT_LT(rep.candidates, 6 * capacity);
+  const int64_t doubles = (rep.energy_evaluations - rep.candidates) + 12 * rep.candidates + 14 * capacity;
+  ASSERT_GT(doubles, capacity * capacity + 26 * capacity);  // so that configure accepts the limit below
+  const double exact = static_cast<double>(doubles) * 8.0 / (1024.0 * 1024.0);
+  auto limited = [&](double mib) {
+    char limit[64];
+    std::snprintf(limit, sizeof limit, "inference: {memory_mib: %.17g}", mib);
+    return make<Controller>(controller(cone, kPairwise, limit));
+  };
+  ControlReport at_rep;
+  EXPECT_NO_THROW(limited(exact)->compute(s.observation(), at_rep));
+  EXPECT_EQ(at_rep.energy_evaluations, rep.energy_evaluations);
+  auto below = limited(std::nextafter(exact, 0.0));
   try {
-    c->compute(s.observation(), rep);
-    ADD_FAILURE() << "three pairs of 0.1173 MiB were accepted under 0.25 MiB";
+    below->compute(s.observation(), rep);
+    ADD_FAILURE() << "a clique needing " << exact << " MiB was accepted under less";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("the clique of 3 members has 3 pairs within r_s"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("the clique of 6 members (15 pairs within r_s) needs"), std::string::npos)
         << e.what();
   }
-  // Without pairwise energies there are no pair matrices to bound.
-  auto unary_only = make<Controller>(controller("{type: uniform}", kGoal, "inference: {memory_mb: 0.2}"));
-  EXPECT_NO_THROW(unary_only->compute(s.observation(), rep));
+  // One member moved out of everyone's r_s: 5 pairs fewer, within the limit.
+  s.agents[5].state.p = Vec3(0.0, 0.0, 0.2);
+  EXPECT_NO_THROW(below->compute(s.observation(), rep));
 }
 
 TEST(GrfPredictive, EdgeCasesAndValidation) {

@@ -12,16 +12,26 @@
 using namespace gibbsflock;
 
 namespace {
-// An upper bound on a controller's candidates per robot from its sampler's
-// grid (the shipped samplers' k_theta x k_phi x n_u), or 0 without one.
+// The shipped samplers' largest candidate set from their grid: (k_theta x
+// k_phi + 2) x n_u + 2 (the cone's exact direction, include_zero, the safety
+// filter's spare), or 0 without a sampler.
 int64_t grid_candidates(const PluginEntry& controller) {
   const Value* sampler = controller.params.find("sampler");
   if (sampler == nullptr || sampler->plugins.empty()) return 0;
   const Params& p = sampler->plugins.front().params;
-  int64_t n = 1;
-  for (const char* k : {"k_theta", "k_phi", "n_u"})
-    if (const Value* v = p.find(k)) n *= v->i;
-  return n;
+  auto get = [&](const char* k) -> int64_t {
+    const Value* v = p.find(k);
+    return v != nullptr ? v->i : 1;
+  };
+  return (get("k_theta") * get("k_phi") + 2) * get("n_u") + 2;
+}
+
+// The controller's inference.memory_mib, or 0 without one.
+double memory_mib(const PluginEntry& controller) {
+  const Value* inference = controller.params.find("inference");
+  if (inference == nullptr || inference->records.empty()) return 0.0;
+  const Value* m = inference->records.front().find("memory_mib");
+  return m != nullptr ? m->d : 0.0;
 }
 
 Registry& registry() {
@@ -46,18 +56,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // Planned references (OMPL) are left out of the simulation build: planning
     // takes seconds in an instrumented build (a libFuzzer timeout, not a bug),
     // and the planner has its own tests for bad inputs.
-    // Large candidate grids are left out too: a pair matrix grows with the
-    // square of the grid (10^4 candidates: 10^8 entries per pair, seconds
-    // instrumented); their configuration-time limit (inference.memory_mb)
-    // is still checked, by building the simulation.
-    bool planned = false, large_grid = false;
+    // Bounded work and memory, or a slow but valid input is a libFuzzer
+    // timeout or out-of-memory, not a bug: a controller allowed more than the
+    // default inference.memory_mib is not built (the limit bounds what
+    // building reserves), and a group whose fully connected pair work (count^2 / 2 x
+    // candidates^2 entries) exceeds 2 x 10^8 is built (so its configuration
+    // limits are checked) but not stepped.
+    bool planned = false, unbounded = false, heavy = false;
     for (const auto& g : s.params.get_records("groups")) {
+      const PluginEntry& c = g.get_plugin("controller");
       planned = planned || g.get_plugin("reference").type == "ompl";
-      large_grid = large_grid || grid_candidates(g.get_plugin("controller")) > 1024;
+      unbounded = unbounded || memory_mib(c) > 1024.0;
+      const double n = static_cast<double>(g.get_int("count")), m = static_cast<double>(grid_candidates(c));
+      heavy = heavy || n * n / 2.0 * m * m > 2e8;
     }
-    if (!planned && robots <= 64 && t.get_double("duration") / t.get_double("dt") < 1e6) {
+    if (!planned && !unbounded && robots <= 64 && t.get_double("duration") / t.get_double("dt") < 1e6) {
       Simulation sim(s, registry(), 1);  // builds obstacles, references, controllers; start checks
-      for (int k = 0; k < 3 && !large_grid && sim.step_index() < sim.total_steps(); ++k) sim.step();
+      for (int k = 0; k < 3 && !heavy && sim.step_index() < sim.total_steps(); ++k) sim.step();
     }
   } catch (const ConfigError&) {
   } catch (const RunError&) {

@@ -210,3 +210,37 @@ TEST(Config, NearestName) {
   EXPECT_EQ(nearest_name("jiter", {"jitter", "spacing"}), "jitter");
   EXPECT_EQ(nearest_name("zzzzzz", {"jitter", "spacing"}), "");
 }
+
+// The expansion caps: 64 levels of nesting are accepted and 65 refused
+// (what stops an alias inside its own anchor), and scalars repeated through
+// aliases are counted in bytes as well as nodes.
+TEST(Config, NestingAndExpansionCaps) {
+  auto nested = [](int depth) {  // the root map, then depth - 1 sequences
+    return "x: " + std::string(static_cast<size_t>(depth - 1), '[') + "1" + std::string(static_cast<size_t>(depth - 1), ']');
+  };
+  EXPECT_NO_THROW(parse_yaml_string(nested(64), "deep.yaml"));  // the scalar 64 levels below the root
+  try {
+    parse_yaml_string(nested(65), "deep.yaml");
+    ADD_FAILURE() << "65 levels were accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("deep.yaml:1:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nests deeper than 64 levels"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_yaml_string("a: &a [x, *a]", "cycle.yaml"), ConfigError);
+  // 1 111 copies (s, a's 10, b's 100, c's 1000) of a 55 KiB scalar (59.7 MiB)
+  // pass; of 70 KiB (76.0 MiB) they do not.
+  auto repeated = [](size_t bytes) {
+    std::string t = "s: &s " + std::string(bytes, 'A') + "\n";
+    t += "a: &a [*s, *s, *s, *s, *s, *s, *s, *s, *s, *s]\n";
+    t += "b: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a, *a]\n";
+    t += "c: [*b, *b, *b, *b, *b, *b, *b, *b, *b, *b]\n";
+    return t;
+  };
+  EXPECT_NO_THROW(parse_yaml_string(repeated(55 * 1024), "text.yaml"));
+  try {
+    parse_yaml_string(repeated(70 * 1024), "text.yaml");
+    ADD_FAILURE() << "76 MiB of scalars were accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 64 MiB of text"), std::string::npos) << e.what();
+  }
+}
