@@ -52,8 +52,9 @@ SourceLoc loc_of(const YAML::Mark& m, const std::string& file) {
 
 // A scene has thousands of nodes at most; aliases can multiply a few lines
 // into billions (a "YAML bomb"), so the expansion is counted and capped, in
-// nodes and in the bytes of the scalars and keys copied (a long scalar
-// repeated through a few levels of aliases is gigabytes in few nodes).
+// nodes and in the bytes copied: scalars, keys and each node's YAML path (a
+// long scalar or key repeated through a few levels of aliases is gigabytes,
+// or quadratic work, in few nodes).
 constexpr size_t kMaxNodes = 1'000'000;
 constexpr size_t kMaxBytes = size_t{64} << 20;
 // Scenes nest a few levels; an alias inside its own anchor (`a: &a [*a]`)
@@ -67,7 +68,8 @@ struct Budget {
   void charge(const SourceLoc& loc, const std::string& path, size_t text) {
     if (text > bytes)
       throw ConfigError(loc, path, "the document expands to more than " + std::to_string(kMaxBytes >> 20) +
-                                       " MiB of text (aliases repeated too often?)");
+                                       " MiB of text (scalars, keys and their YAML paths; aliases repeated too "
+                                       "often?)");
     bytes -= text;
   }
 };
@@ -83,6 +85,7 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const std::stri
     throw ConfigError(out.loc, path, "the document nests deeper than " + std::to_string(kMaxDepth) +
                                          " levels (an alias used inside its own anchor?)");
   --budget.nodes;
+  budget.charge(out.loc, path, path.size());
   switch (n.Type()) {
     case YAML::NodeType::Null:
     case YAML::NodeType::Undefined:

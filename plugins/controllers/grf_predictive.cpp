@@ -151,18 +151,20 @@ class GrfPredictive final : public Controller {
     // and ask for petabytes at the first pair. The largest pair that can
     // occur: none without pairwise energies or in a group of one; robot i's
     // candidates against a neighbour's held input with current_input.
+    const int c_call = std::clamp(ctx.scene().group_count, 1, kReservedClique);
+    const bool pairs_possible = !pairwise_.empty() && ctx.scene().group_count != 1;
+    const int64_t pair_entries = !pairs_possible ? 0 : int64_t{capacity_} * (current_input_ ? 1 : capacity_);
     {
-      const int c_call = std::clamp(ctx.scene().group_count, 1, kReservedClique);
-      const bool pairs = !pairwise_.empty() && ctx.scene().group_count != 1;
-      const int64_t cap = capacity_, pair_cols = current_input_ ? 1 : cap;
-      const double pair = pairs ? mib(cap * pair_cols) : 0.0;
-      const double scratch = mib(cap * candidate_doubles(c_call));
+      const double pair = mib(pair_entries);
+      const double scratch = mib(int64_t{capacity_} * candidate_doubles(c_call + 1));
       if (pair + scratch > memory_mib_) {
         std::ostringstream msg;
         msg << "the sampler offers up to " << capacity_ << " candidates per robot"
             << (filter_enabled_ ? " (one more with the safety filter)" : "") << ": ";
-        if (pairs) msg << "one pair matrix of " << cap << " x " << pair_cols << " doubles takes " << pair << " MiB and ";
-        msg << "the candidate buffers for cliques of up to " << c_call << " members take " << scratch
+        if (pairs_possible)
+          msg << "one pair matrix of " << capacity_ << " x " << (current_input_ ? 1 : capacity_) << " doubles takes "
+              << pair << " MiB and ";
+        msg << "the candidate buffers for cliques of up to " << c_call << " member(s) take " << scratch
             << " MiB, more than inference.memory_mib (" << memory_mib_
             << " MiB); use fewer candidates (k_theta, k_phi, n_u) or raise inference.memory_mib";
         p.fail("sampler", msg.str());
@@ -173,18 +175,17 @@ class GrfPredictive final : public Controller {
     // up to kReservedClique members (or the whole group) and the most
     // obstacles a robot can perceive: no step allocates, and memory is
     // threads x one clique.
-    const int c_call = std::clamp(ctx.scene().group_count, 1, kReservedClique);
     const int capacity = capacity_, obstacles = std::max(0, ctx.scene().max_obstacle_points);
     const size_t cap = static_cast<size_t>(capacity_);
-    auto blocks = [](size_t c) {  // one call's: every member and robot i's filtered one, every pair, their keys
-      return std::array<size_t, 3>{c + 1, c * (c - 1) / 2, (c + 1) * (c - 1)};
+    auto blocks = [&](size_t c) {  // one call's: every member and robot i's filtered one, every pair, their keys
+      return std::array<size_t, 3>{c + 1, pairs_possible ? c * (c - 1) / 2 : 0, (c + 1) * (c - 1)};
     };
     const auto call = blocks(static_cast<size_t>(c_call));
     scratch_ = std::static_pointer_cast<ScratchPool<Scratch>>(
         ctx.group_shared("grf_predictive/scratch", [] { return std::make_shared<ScratchPool<Scratch>>(); }));
     scratch_->reserve(ctx.scene().threads, [=](Scratch& s) {
       s.ws.reserve(c_call, capacity, obstacles);
-      s.cache.reserve(call[0], call[1], cap, call[2]);
+      s.cache.reserve(call[0], call[1], cap, call[2], static_cast<size_t>(pair_entries));
     });
     // The shared cache holds a whole step of the group: sized for cliques of
     // min(group, 13) members on average, and limited (CliqueCache::limit).
@@ -194,7 +195,7 @@ class GrfPredictive final : public Controller {
           ctx.group_shared("grf_predictive/clique_cache", [] { return std::make_shared<CliqueCache>(); }));
       const size_t g = static_cast<size_t>(std::max(1, ctx.scene().group_count));
       const auto step = blocks(static_cast<size_t>(std::clamp(ctx.scene().group_count, 1, 13)));
-      shared_->reserve(g * step[0], g * step[1], cap, g * step[2]);
+      shared_->reserve(g * step[0], g * step[1], cap, g * step[2], static_cast<size_t>(pair_entries));
       shared_->limit();
     }
   }
@@ -229,11 +230,23 @@ class GrfPredictive final : public Controller {
 
  private:
   static double mib(int64_t doubles) { return static_cast<double>(doubles) * sizeof(double) / (1024.0 * 1024.0); }
-  // Doubles per candidate in the buffers of a clique of c members: per
-  // member, its cached block (controls, positions, velocities: 9; unary: 1)
-  // and its mean-field unary and belief (2); once, the workspace's candidate
-  // matrices (su, sp, sv, fu: 12) and unary and clearance (2).
-  static constexpr int64_t kMemberDoubles = 12, kCallDoubles = 14;
+  // Doubles per candidate in the buffers of a clique of c member blocks
+  // (padding aside): per block, its controls, positions, velocities (9) and
+  // unary energies (1), and the mean field's unary and belief (2); once, the
+  // workspace's candidate matrices (su, sp, sv, fu: 12), unary and clearance
+  // (2), and the mean field's field, product and update (3).
+  static constexpr int64_t kMemberDoubles = 12, kCallDoubles = 17;
+  // pairs: within r_s, or -1 without pairwise energies, -2 while the member
+  // blocks are still being made.
+  [[noreturn]] void over_memory(int c, int64_t pairs, double need) const {
+    std::ostringstream msg;
+    msg << "the clique of " << c << " members";
+    if (pairs >= 0) msg << " (" << pairs << " pairs within r_s)";
+    msg << " needs " << (pairs == -2 ? "at least " : "") << need << " MiB for its "
+        << (pairs >= 0 ? "pair matrices and candidate buffers" : "candidate buffers") << ", more than inference.memory_mib ("
+        << memory_mib_ << " MiB); use fewer candidates or raise inference.memory_mib";
+    throw std::runtime_error(msg.str());
+  }
   static int64_t candidate_doubles(int64_t c) { return kMemberDoubles * c + kCallDoubles; }
 
   // Member block variants (part of the cache key).
@@ -289,7 +302,14 @@ class GrfPredictive final : public Controller {
     std::sort(w.order.begin(), w.order.begin() + c, before);
 
     // 1-2a. Member blocks: heuristic, candidates, predicted states, unary energies.
-    int64_t evaluations = 0, reused = 0, total = 0;
+    // Their memory is checked as they come (a dense clique of large blocks
+    // is stopped after one block too many, not after all of them).
+    int64_t evaluations = 0, reused = 0, total = 0, so_far = 0;
+    auto check_members = [&](int count) {
+      so_far += count;
+      const double need = mib(kMemberDoubles * so_far + kCallDoubles * int64_t{capacity_});
+      if (need > memory_mib_) over_memory(c, -2, need);
+    };
     for (int h = 0; h < c; ++h) {
       const size_t uh = static_cast<size_t>(h);
       int nn = 0;
@@ -314,6 +334,7 @@ class GrfPredictive final : public Controller {
         reused += claim.block->count;
       }
       w.blocks[uh] = claim.block;
+      check_members(claim.block->count);
     }
     // The safety filter acts on robot i's own candidates. When it keeps all of
     // them the sampled block stands; otherwise robot i gets a block of its own.
@@ -360,13 +381,7 @@ class GrfPredictive final : public Controller {
               doubles += static_cast<int64_t>(w.count[static_cast<size_t>(a)]) * w.count[static_cast<size_t>(b)];
               ++pairs;
             }
-      if (mib(doubles) > memory_mib_) {
-        std::ostringstream msg;
-        msg << "the clique of " << c << " members (" << pairs << " pairs within r_s) needs " << mib(doubles)
-            << " MiB for its pair matrices and candidate buffers, more than inference.memory_mib (" << memory_mib_
-            << " MiB); use fewer candidates or raise inference.memory_mib";
-        throw std::runtime_error(msg.str());
-      }
+      if (mib(doubles) > memory_mib_) over_memory(c, pairwise_.empty() ? -1 : pairs, mib(doubles));
     }
 
     w.mf.reset(std::span<const int>(w.count.data(), static_cast<size_t>(c)));

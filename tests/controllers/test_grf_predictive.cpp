@@ -666,17 +666,18 @@ TEST(GrfPredictive, MemoryLimitIsCheckedAtConfigurationAndPerClique) {
   };
   const char* kPairwise = "energies: [{type: inter_robot}, {type: goal_position}]";
   // 124 candidates: one pair is 124 * 124 * 8 B = 0.1173 MiB; the scratch of
-  // a one-member clique (group size unknown) 124 * 26 * 8 B = 0.0246 MiB.
+  // a one-member clique (group size unknown: two blocks with robot i's
+  // filtered one) 124 * (2 * 12 + 17) * 8 B = 0.0388 MiB.
   const std::string one_pair = message(controller("{type: uniform}", kPairwise, "inference: {memory_mib: 0.14}"));
   EXPECT_NE(one_pair.find("test.sampler: the sampler offers up to 124 candidates per robot: one pair matrix of 124 x "
-                          "124 doubles takes 0.11731 MiB and the candidate buffers for cliques of up to 1 members "
-                          "take 0.0245972 MiB, more than inference.memory_mib (0.14 MiB)"),
+                          "124 doubles takes 0.11731 MiB and the candidate buffers for cliques of up to 1 member(s) "
+                          "take 0.0387878 MiB, more than inference.memory_mib (0.14 MiB)"),
             std::string::npos)
       << one_pair;
-  EXPECT_EQ(message(controller("{type: uniform}", kPairwise, "inference: {memory_mib: 0.15}")), "");
+  EXPECT_EQ(message(controller("{type: uniform}", kPairwise, "inference: {memory_mib: 0.16}")), "");
   // No pairwise energy, or neighbours holding their input: no 124 x 124 pair.
-  EXPECT_EQ(message(controller("{type: uniform}", kGoal, "inference: {memory_mib: 0.03}")), "");
-  EXPECT_EQ(message(controller("{type: uniform}", kPairwise, "neighbor_model: current_input, inference: {memory_mib: 0.03}")),
+  EXPECT_EQ(message(controller("{type: uniform}", kGoal, "inference: {memory_mib: 0.04}")), "");
+  EXPECT_EQ(message(controller("{type: uniform}", kPairwise, "neighbor_model: current_input, inference: {memory_mib: 0.04}")),
             "");
   // The largest grid the sampler accepts is refused by the default (it would
   // otherwise reserve gigabytes, then ask for petabytes at the first pair).
@@ -686,7 +687,7 @@ TEST(GrfPredictive, MemoryLimitIsCheckedAtConfigurationAndPerClique) {
 
   // Per call, from the actual counts (a cone offers fewer than its
   // capacity): pair entries = evaluations - candidates, 12 doubles per
-  // candidate and 14 per candidate of the capacity. Six members at the
+  // candidate and 17 per candidate of the capacity. Six members at the
   // vertices of an octahedron (0.28 or 0.4 m apart, all within r_s): 15
   // pairs, more than the one capacity x capacity pair configure allows for.
   Snapshot s;
@@ -698,8 +699,8 @@ TEST(GrfPredictive, MemoryLimitIsCheckedAtConfigurationAndPerClique) {
   make<Controller>(controller(cone, kPairwise))->compute(s.observation(), rep);
   const int64_t capacity = make<Sampler>(cone)->capacity();
   ASSERT_LT(rep.candidates, 6 * capacity);
-  const int64_t doubles = (rep.energy_evaluations - rep.candidates) + 12 * rep.candidates + 14 * capacity;
-  ASSERT_GT(doubles, capacity * capacity + 26 * capacity);  // so that configure accepts the limit below
+  const int64_t doubles = (rep.energy_evaluations - rep.candidates) + 12 * rep.candidates + 17 * capacity;
+  ASSERT_GT(doubles, capacity * capacity + 41 * capacity);  // so that configure accepts the limit below
   const double exact = static_cast<double>(doubles) * 8.0 / (1024.0 * 1024.0);
   auto limited = [&](double mib) {
     char limit[64];
@@ -720,6 +721,21 @@ TEST(GrfPredictive, MemoryLimitIsCheckedAtConfigurationAndPerClique) {
   // One member moved out of everyone's r_s: 5 pairs fewer, within the limit.
   s.agents[5].state.p = Vec3(0.0, 0.0, 0.2);
   EXPECT_NO_THROW(below->compute(s.observation(), rep));
+
+  // Without pairs, the member blocks are checked as they come: 124 * (12 k +
+  // 17) * 8 B passes 0.06 MiB for k = 3 (0.0502) and not for k = 4 (0.0615).
+  auto blocks_only = make<Controller>(controller("{type: uniform}", kGoal, "inference: {memory_mib: 0.06}"));
+  try {
+    blocks_only->compute(s.observation(), rep);
+    ADD_FAILURE() << "six member blocks of 124 candidates were accepted under 0.06 MiB";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("the clique of 6 members needs at least 0.0614929 MiB for its candidate buffers"),
+              std::string::npos)
+        << e.what();
+  }
+  s.agents.resize(3);
+  s.obstacles.resize(3);
+  EXPECT_NO_THROW(blocks_only->compute(s.observation(), rep));
 }
 
 TEST(GrfPredictive, EdgeCasesAndValidation) {

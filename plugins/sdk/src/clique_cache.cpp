@@ -242,7 +242,7 @@ bool CliqueCache::take(size_t doubles) {
   return true;
 }
 
-void CliqueCache::reserve(size_t members, size_t pairs, size_t count, size_t key_ids) {
+void CliqueCache::reserve(size_t members, size_t pairs, size_t count, size_t key_ids, size_t pair_entries) {
   std::lock_guard<SpinLock> lock(mutex_);
   max_count_ = std::max(max_count_, count);
   while (members_.size() < members) members_.emplace_back();
@@ -251,8 +251,15 @@ void CliqueCache::reserve(size_t members, size_t pairs, size_t count, size_t key
   grow_table(pair_slots_, pairs);
   if (keys_.capacity() < key_ids) keys_.reserve(key_ids);
   // What publish() and claim_pair() take for blocks of `count` candidates.
-  const size_t c = count;
-  const size_t need = std::min(kLimitDoubles, members * (3 * padded(3 * c) + padded(c)) + pairs * padded(c * c));
+  // Bounded in floating point first (padding adds at most 7 per array): a
+  // huge candidate count would wrap size_t.
+  const double c = static_cast<double>(count);
+  const double entries = pair_entries == SIZE_MAX ? c * c : static_cast<double>(pair_entries);
+  const double want = static_cast<double>(members) * (10.0 * c + 28.0) + static_cast<double>(pairs) * (entries + 7.0);
+  const size_t need = want >= static_cast<double>(kLimitDoubles)
+                          ? kLimitDoubles
+                          : std::min(kLimitDoubles, members * (3 * padded(3 * count) + padded(count)) +
+                                                        pairs * padded(static_cast<size_t>(entries)));
   size_t total = 0;
   for (const Chunk& k : chunks_) total += k.size;
   if (total < need) {

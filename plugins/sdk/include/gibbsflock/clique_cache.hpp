@@ -151,11 +151,12 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
   void abandon(PairBlock& block);
 
   // Sizes the storage, before the steps begin, for steps of up to `members`
-  // member blocks of up to `count` candidates each, `pairs` pair blocks and
-  // `key_ids` neighbour ids in all, so that such steps do not allocate. Only
-  // grows; array memory beyond kLimitDoubles is left to grow when a step
-  // needs it. Not to be called while a step runs.
-  void reserve(size_t members, size_t pairs, size_t count, size_t key_ids);
+  // member blocks of up to `count` candidates each, `pairs` pair blocks of
+  // up to `pair_entries` entries (default count x count) and `key_ids`
+  // neighbour ids in all, so that such steps do not allocate. Only grows;
+  // array memory beyond kLimitDoubles is left to grow when a step needs it.
+  // Not to be called while a step runs.
+  void reserve(size_t members, size_t pairs, size_t count, size_t key_ids, size_t pair_entries = SIZE_MAX);
   // The most array memory reserve() sets aside per cache, and what limit()
   // allows a shared cache: 2^24 doubles (128 MiB of address space; pages are
   // touched only as steps use them).
