@@ -55,7 +55,7 @@ SourceLoc loc_of(const YAML::Mark& m, const std::string& file) {
 // nodes and in the bytes copied: scalars, keys and each node's YAML path (a
 // long scalar or key repeated through a few levels of aliases is gigabytes,
 // or quadratic work, in few nodes).
-constexpr size_t kMaxNodes = 1'000'000;
+constexpr size_t kMaxNodes = 250'000;  // about 50 000 cylinders written out
 constexpr size_t kMaxBytes = size_t{64} << 20;
 // Scenes nest a few levels; an alias inside its own anchor (`a: &a [*a]`)
 // makes yaml-cpp's node graph cyclic, which would recurse until the stack

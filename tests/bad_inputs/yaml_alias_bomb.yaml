@@ -1,6 +1,6 @@
 # args: run {scene} --out {tmp}/out --quiet
 # exit: 2
-# expect: expands to more than 1000000 nodes
+# expect: expands to more than 250000 nodes
 # absent: {tmp}/out
 a: &a [x, x, x, x, x, x, x, x, x, x]
 b: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a, *a]

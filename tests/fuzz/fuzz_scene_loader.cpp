@@ -20,11 +20,8 @@ namespace {
 // at configuration) and inference.max_iterations at most 50. The scene as
 // written has been validated already.
 void bound_work(LoadedScene& s) {
-  auto find = [](Params& p, const std::string& name) -> Value* {
-    for (auto& [key, value] : p.items)
-      if (key == name) return &value;
-    return nullptr;
-  };
+  // Params::find is const; these Params are the harness's own copy.
+  auto find = [](Params& p, const std::string& name) { return const_cast<Value*>(p.find(name)); };
   Value* groups = find(s.params, "groups");
   if (groups == nullptr) return;
   for (Params& g : groups->records) {
@@ -35,6 +32,14 @@ void bound_work(LoadedScene& s) {
     if (Value* m = find(inference->records.front(), "memory_mib")) m->d = std::min(m->d, 4.0);
     if (Value* k = find(inference->records.front(), "max_iterations")) k->i = std::min<int64_t>(k->i, 50);
   }
+}
+
+// Nodes of the expanded scene (aliases count once per use).
+size_t nodes(const ConfigNode& n) {
+  size_t k = 1;
+  for (const ConfigNode& i : n.items) k += nodes(i);
+  for (const ConfigEntry& e : n.entries) k += nodes(e.second);
+  return k;
 }
 
 Registry& registry() {
@@ -61,7 +66,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // and the planner has its own tests for bad inputs.
     bool planned = false;
     for (const auto& g : s.params.get_records("groups")) planned = planned || g.get_plugin("reference").type == "ompl";
-    if (!planned && robots <= 64 && t.get_double("duration") / t.get_double("dt") < 1e6) {
+    // A scene expanded by aliases to tens of thousands of nodes (72 000
+    // cylinders from 7 KB) is validated, not simulated: seconds under ASan.
+    if (!planned && robots <= 64 && nodes(s.tree) <= 20000 && t.get_double("duration") / t.get_double("dt") < 1e6) {
       LoadedScene bounded = s;
       bound_work(bounded);
       Simulation sim(bounded, registry(), 1);  // builds obstacles, references, controllers; start checks
