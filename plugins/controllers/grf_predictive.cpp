@@ -268,6 +268,7 @@ class GrfPredictive final : public Controller {
   bool compute_inner(const Observation& obs, ControlReport& report, CliqueCache& cache, uint64_t snapshot,
                      bool shared, Vec3& u) {
     const int c = static_cast<int>(obs.clique.size());
+    current_ = nullptr;  // a refused shared attempt may have stopped inside a plugin's turn
     report = ControlReport{};
     if (c == 0) {
       u = Vec3::Zero();

@@ -15,10 +15,11 @@ using namespace gibbsflock;
 namespace {
 // Bounds a valid scene's work before it is simulated, so that slowness does
 // not pass for a bug (a libFuzzer timeout or out-of-memory): every
-// controller's inference.memory_mib at most 4 MiB (which bounds the pair
-// matrices of one call to 0.5 M entries, and refuses larger candidate sets
-// at configuration) and inference.max_iterations at most 50. The scene as
-// written has been validated already.
+// controller's inference.memory_mib at most 2 MiB (which bounds the pair
+// matrices of one call to 0.25 M entries, and refuses larger candidate sets
+// at configuration) and inference.max_iterations at most 10 (64 robots x 3
+// steps x 10 sweeps x 0.25 M entries at most). The scene as written has
+// been validated already.
 void bound_work(LoadedScene& s) {
   // Params::find is const; these Params are the harness's own copy.
   auto find = [](Params& p, const std::string& name) { return const_cast<Value*>(p.find(name)); };
@@ -29,8 +30,8 @@ void bound_work(LoadedScene& s) {
     if (controller == nullptr || controller->plugins.empty()) continue;
     Value* inference = find(controller->plugins.front().params, "inference");
     if (inference == nullptr || inference->records.empty()) continue;
-    if (Value* m = find(inference->records.front(), "memory_mib")) m->d = std::min(m->d, 4.0);
-    if (Value* k = find(inference->records.front(), "max_iterations")) k->i = std::min<int64_t>(k->i, 50);
+    if (Value* m = find(inference->records.front(), "memory_mib")) m->d = std::min(m->d, 2.0);
+    if (Value* k = find(inference->records.front(), "max_iterations")) k->i = std::min<int64_t>(k->i, 10);
   }
 }
 

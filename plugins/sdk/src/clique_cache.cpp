@@ -147,26 +147,34 @@ CliqueCache::Claim<MemberBlock> CliqueCache::claim_member(uint64_t snapshot, int
       // cache holds, which is 1-2x the busiest step before it).
       if (members_used_ == members_.size())
         for (size_t k = std::max<size_t>(16, members_.size()); k > 0; --k) members_.emplace_back();
+      // What can throw (std::bad_alloc) comes before the block goes live, or
+      // abandons it: a live block left in state 0 would hold its waiters forever.
+      if (keys_.size() + neighbours.size() > keys_.capacity()) keys_.reserve(2 * (keys_.size() + neighbours.size()) + 64);
       MemberBlock& b = members_[members_used_];
+      b.key_offset = keys_.size();
+      keys_.insert(keys_.end(), neighbours.begin(), neighbours.end());
       member_slots_[slot] = static_cast<int32_t>(members_used_++);
       b.slot = static_cast<int32_t>(slot);
       b.id = id;
       b.variant = variant;
-      b.key_offset = keys_.size();
       b.key_length = static_cast<int>(neighbours.size());
-      if (keys_.size() + neighbours.size() > keys_.capacity()) keys_.reserve(2 * (keys_.size() + neighbours.size()) + 64);
-      keys_.insert(keys_.end(), neighbours.begin(), neighbours.end());
       b.count = 0;
       b.u = b.p = b.v = b.phi = nullptr;
       b.state.store(0, std::memory_order_relaxed);
       // Keep the table at most half full; a rehash happens only when a step
       // holds more blocks than any step before.
-      if (2 * (members_used_ + 1) > member_slots_.size())
-        rehash(member_slots_, members_used_, members_, [&](size_t k) {
-          const MemberBlock& e = members_[k];
-          return member_hash(e.id, e.variant,
-                             std::span<const int32_t>(keys_.data() + e.key_offset, static_cast<size_t>(e.key_length)));
-        });
+      if (2 * (members_used_ + 1) > member_slots_.size()) {
+        try {
+          rehash(member_slots_, members_used_, members_, [&](size_t k) {
+            const MemberBlock& e = members_[k];
+            return member_hash(e.id, e.variant,
+                               std::span<const int32_t>(keys_.data() + e.key_offset, static_cast<size_t>(e.key_length)));
+          });
+        } catch (...) {
+          b.state.store(2, std::memory_order_release);
+          throw;
+        }
+      }
       return {&b, true};
     }
   }
@@ -218,14 +226,20 @@ CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const M
       if (pairs_used_ == pairs_.size())
         for (size_t k = std::max<size_t>(16, pairs_.size()); k > 0; --k) pairs_.emplace_back();
       PairBlock& e = pairs_[pairs_used_];
+      e.psi = allocate(static_cast<size_t>(a.count) * static_cast<size_t>(b.count));  // before it goes live
       pair_slots_[slot] = static_cast<int32_t>(pairs_used_++);
       e.slot = static_cast<int32_t>(slot);
       e.a = &a;
       e.b = &b;
-      e.psi = allocate(static_cast<size_t>(a.count) * static_cast<size_t>(b.count));
       e.state.store(0, std::memory_order_relaxed);
-      if (2 * (pairs_used_ + 1) > pair_slots_.size())
-        rehash(pair_slots_, pairs_used_, pairs_, [&](size_t k) { return pair_hash(pairs_[k].a, pairs_[k].b); });
+      if (2 * (pairs_used_ + 1) > pair_slots_.size()) {
+        try {
+          rehash(pair_slots_, pairs_used_, pairs_, [&](size_t k) { return pair_hash(pairs_[k].a, pairs_[k].b); });
+        } catch (...) {
+          e.state.store(2, std::memory_order_release);
+          throw;
+        }
+      }
       return {&e, true};
     }
   }
