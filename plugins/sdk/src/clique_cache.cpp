@@ -264,16 +264,13 @@ void CliqueCache::reserve(size_t members, size_t pairs, size_t count, size_t key
   grow_table(member_slots_, members);
   grow_table(pair_slots_, pairs);
   if (keys_.capacity() < key_ids) keys_.reserve(key_ids);
-  // What publish() and claim_pair() take for blocks of `count` candidates.
-  // Bounded in floating point first (padding adds at most 7 per array): a
-  // huge candidate count would wrap size_t.
+  // What publish() and claim_pair() take for blocks of `count` candidates,
+  // with padding at most 7 per array; in floating point, because a huge
+  // candidate count would wrap size_t.
   const double c = static_cast<double>(count);
   const double entries = pair_entries == SIZE_MAX ? c * c : static_cast<double>(pair_entries);
   const double want = static_cast<double>(members) * (10.0 * c + 28.0) + static_cast<double>(pairs) * (entries + 7.0);
-  const size_t need = want >= static_cast<double>(kLimitDoubles)
-                          ? kLimitDoubles
-                          : std::min(kLimitDoubles, members * (3 * padded(3 * count) + padded(count)) +
-                                                        pairs * padded(static_cast<size_t>(entries)));
+  const size_t need = want >= static_cast<double>(kLimitDoubles) ? kLimitDoubles : static_cast<size_t>(want);
   size_t total = 0;
   for (const Chunk& k : chunks_) total += k.size;
   if (total < need) {
