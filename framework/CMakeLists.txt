@@ -8,8 +8,12 @@ add_library(gibbsflock SHARED
   src/registry.cpp
   src/scene.cpp
   src/world.cpp
+  src/scene_runtime.cpp
   src/simulator.cpp
   src/perception.cpp
+  src/perception_stage.cpp
+  src/command_sources.cpp
+  src/results_json.cpp
   src/node.cpp
   src/sensing.cpp
   src/metrics.cpp

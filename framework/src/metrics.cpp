@@ -1,207 +1,237 @@
-// The paper's metrics (Section IV) and the collision counts, as JSON.
-#include <nlohmann/json.hpp>
+// The paper's metrics (Section IV) and the collision counts, accumulated step
+// by step from the truth (never from what a robot heard).
+#include "gibbsflock/metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 
+#include "gibbsflock/scene_runtime.hpp"
 #include "gibbsflock/simulator.hpp"
 
 namespace gibbsflock {
 
-namespace {
-// JSON has no infinity: a distance never observed is written as null.
-nlohmann::json dist(double d) { return std::isfinite(d) ? nlohmann::json(d) : nlohmann::json(nullptr); }
-}  // namespace
-
-std::string Simulation::metrics_json(double wall_seconds) const {
-  using nlohmann::json;
-  json j;
-  j["scene"] = scene_name_;
-  j["seed"] = seed_;
-  j["dt"] = dt_;
-  j["steps"] = step_;
-  j["simulated_time"] = time();
-  j["robots"] = json::array();
-  const double samples = std::max<int64_t>(1, control_steps_);
-  bool any_collision = false;
-  for (const auto& r : rules_) any_collision = any_collision || r.robot_steps > 0;
-
-  json groups = json::object();
-  double sum_rdev = 0, sum_u = 0, sum_ua = 0, sum_L = 0;
-  double st_min = INFINITY, dy_min = INFINITY, in_min = INFINITY;
-  bool all_success = !any_collision;
-  for (size_t gi = 0; gi < groups_.size(); ++gi) {
-    const GroupRuntime& g = groups_[gi];
-    const GroupMetrics& gm = group_metrics_[gi];
-    Vec3 centroid = Vec3::Zero();
-    double worst = 0.0, L = 0, u = 0, ua = 0, gs = INFINITY, gd = INFINITY, gin = INFINITY;
-    for (int k = 0; k < g.count; ++k) {
-      const size_t i = static_cast<size_t>(g.first + k);
-      const RobotMetrics& m = robot_metrics_[i];
-      centroid += states_[i].p;
-      worst = std::max(worst, (states_[i].p - g.goal).norm());
-      L += m.L;
-      u += m.sum_u_cmd / samples;
-      ua += m.sum_u_applied / samples;
-      gs = std::min(gs, m.r_static_min);
-      gd = std::min(gd, m.r_dynamic_min);
-      gin = std::min(gin, m.r_inter_min);
-      json r;
-      r["id"] = g.first + k;
-      r["group"] = g.name;
-      r["L"] = m.L;
-      r["u_avg"] = m.sum_u_cmd / samples;
-      r["u_avg_applied"] = m.sum_u_applied / samples;
-      r["r_min"] = dist(std::min({m.r_inter_min, m.r_static_min, m.r_dynamic_min}));
-      r["r_inter_min"] = dist(m.r_inter_min);
-      r["r_static_min"] = dist(m.r_static_min);
-      r["r_dynamic_min"] = dist(m.r_dynamic_min);
-      r["final_goal_distance"] = (states_[i].p - g.goal).norm();
-      j["robots"].push_back(r);
-    }
-    centroid /= g.count;
-    const double cerr = (centroid - g.goal).norm();
-    const bool pos_ok = cerr <= centroid_tol_ && worst <= robot_tol_;
-    json gj;
-    gj["count"] = g.count;
-    gj["controller"] = g.controller_type;
-    gj["r_dev"] = gm.sum_r_dev / std::max<int64_t>(1, metric_samples_);
-    gj["r_dev_centroid"] = gm.sum_centroid_dev / std::max<int64_t>(1, metric_samples_);
-    gj["u_avg"] = u / g.count;
-    gj["u_avg_applied"] = ua / g.count;
-    gj["L_avg"] = L / g.count;
-    gj["r_static_min"] = dist(gs);
-    gj["r_dynamic_min"] = dist(gd);
-    gj["r_inter_min"] = dist(gin);
-    gj["steady_nn_distance"] = gm.steady_samples > 0 ? json(gm.sum_steady_nn / gm.steady_samples) : json(nullptr);
-    gj["steady_samples"] = gm.steady_samples;
-    gj["final_centroid_goal_distance"] = cerr;
-    gj["final_max_robot_goal_distance"] = worst;
-    gj["time_to_goal"] = gm.time_to_goal >= 0 ? json(gm.time_to_goal) : json(nullptr);
-    gj["at_goal"] = pos_ok;
-    gj["reference_type"] = g.reference->type_name();
-    gj["reference_build_seconds"] = g.reference_build_seconds;
-    groups[g.name] = gj;
-    all_success = all_success && pos_ok;
-    sum_rdev += gj["r_dev"].get<double>();
-    sum_u += u;
-    sum_ua += ua;
-    sum_L += L;
-    st_min = std::min(st_min, gs);
-    dy_min = std::min(dy_min, gd);
-    in_min = std::min(in_min, gin);
-  }
-  const double n = std::max(1, robot_count());
-  j["groups"] = groups;
-  json overall;
-  overall["r_dev"] = sum_rdev / std::max<size_t>(1, groups_.size());
-  overall["u_avg"] = sum_u / n;
-  overall["u_avg_applied"] = sum_ua / n;
-  overall["L_avg"] = sum_L / n;
-  overall["r_static_min"] = dist(st_min);
-  overall["r_dynamic_min"] = dist(dy_min);
-  overall["r_inter_min"] = dist(in_min);
-  overall["r_min"] = dist(std::min({st_min, dy_min, in_min}));
-  j["overall"] = overall;
-  const char* names[4] = {"inter_robot", "static", "dynamic", "arena"};
-  const double thresholds[4] = {2 * limits_.radius, limits_.radius, 2 * limits_.radius, 0.0};
-  json col;
-  int64_t total = 0;
-  for (int r = 0; r < 4; ++r) {
-    json c;
-    c["robot_steps"] = rules_[r].robot_steps;
-    c["events"] = rules_[r].events;
-    if (r < 3) {
-      c["threshold"] = thresholds[r];
-      c["min_distance"] = dist(rules_[r].min_distance);
-    }
-    total += rules_[r].events;
-    col[names[r]] = c;
-  }
-  col["dynamic"]["threshold_note"] = "r_c + r_beta of each obstacle (other-group robots: 2 r_c)";
-  j["collisions"] = col;
-  j["collision_events"] = total;
-  j["success"] = all_success;
-  const double rs = std::max<double>(1, static_cast<double>(control_steps_) * n);
-  json cs;
-  cs["candidates_per_robot_step"] = static_cast<double>(sum_candidates_) / rs;
-  cs["iterations_per_robot_step"] = static_cast<double>(sum_iterations_) / rs;
-  cs["energy_evaluations_per_robot_step"] = static_cast<double>(sum_energy_) / rs;
-  // Share of those evaluations taken from another robot's work in the same step (shared clique work).
-  cs["reused_evaluation_share"] = sum_energy_ > 0 ? static_cast<double>(sum_reused_) / static_cast<double>(sum_energy_) : 0.0;
-  cs["max_iterations"] = max_iterations_;
-  j["controller_stats"] = cs;
-  if (!exact_sensing_) {
-    const SensingStats st = sensing_stats();
-    const int64_t used = st.heard + st.held;
-    json se;
-    se["position_noise"] = sensing_.position_noise;
-    se["velocity_noise"] = sensing_.velocity_noise;
-    se["delay"] = sensing_.delay_steps * dt_;
-    se["packet_loss"] = sensing_.packet_loss;
-    se["states_heard"] = st.heard;
-    se["states_lost"] = st.lost;
-    se["states_held"] = st.held;
-    se["states_dropped"] = st.dropped;
-    se["loss_rate"] = st.heard + st.lost > 0 ? static_cast<double>(st.lost) / static_cast<double>(st.heard + st.lost) : 0.0;
-    se["mean_age"] = used > 0 ? st.sum_age / static_cast<double>(used) : 0.0;
-    se["max_age"] = sensing_.max_age;
-    se["extrapolate"] = sensing_.extrapolate;
-    se["obstacle_noise"] = sensing_.obstacle_noise;
-    se["max_age_seen"] = st.max_age;
-    j["sensing"] = se;
-  }
-  json tm;
-  tm["note"] = "wall-clock figures vary between runs; everything else is deterministic";
-  tm["t_cal_avg"] = sum_compute_ / samples;  // all robots' control computation per step (the paper's t_cal^avg)
-  tm["t_cal_per_robot_avg"] = sum_compute_ / rs;
-  tm["control_wall_per_step"] = sum_control_wall_ / samples;
-  tm["wall_time"] = wall_seconds;
-  tm["real_time_factor"] = wall_seconds > 0 ? time() / wall_seconds : 0.0;
-  tm["threads"] = threads_;
-  if (control_budget_ > 0.0) {
-    tm["control_budget"] = control_budget_;
-    tm["over_budget_robot_steps"] = over_budget_steps_;
-  }
-  j["timing"] = tm;
-  if (transport_) {
-    const std::string t = transport_->stats_json();
-    j["transport"] = t.empty() ? json{{"name", transport_->name()}} : json::parse(t);
-  }
-  return j.dump(2) + "\n";
+const GroupResult* RunMetrics::group(const std::string& name) const {
+  for (const GroupResult& g : groups)
+    if (g.name == name) return &g;
+  return nullptr;
 }
 
-std::string Simulation::scene_geometry_json() const {
-  using nlohmann::json;
-  json j;
-  j["arena"] = {{"min", {arena_min_.x(), arena_min_.y(), arena_min_.z()}}, {"max", {arena_max_.x(), arena_max_.y(), arena_max_.z()}}};
-  json shapes = json::array();
-  for (const auto& s : world_->shapes()) shapes.push_back(json::parse(s->describe()));
-  j["static"] = shapes;
-  json sources = json::array();
-  for (const auto& s : sources_) {
-    json e;
-    e["type"] = s->type_name();
-    e["name"] = s->instance_name();
-    e["shapes"] = json::parse(s->describe());
-    sources.push_back(e);
+MetricsAccumulator::MetricsAccumulator(const SceneRuntime& scene) : scene_(scene) {
+  robots_.assign(static_cast<size_t>(scene.robot_count()), RobotSums{});
+  groups_.assign(scene.groups().size(), GroupSums{});
+  const char* names[4] = {"inter_robot", "static", "dynamic", "arena"};
+  const double rc = scene.settings().limits.radius;
+  const double thresholds[3] = {2 * rc, rc, 2 * rc};
+  for (int r = 0; r < 4; ++r) {
+    rules_[r].name = names[r];
+    if (r < 3) rules_[r].threshold = thresholds[r];
   }
-  j["sources"] = sources;
-  json openings = json::array();
-  for (const auto& o : world_->openings())
-    openings.push_back({{"tag", o.tag},
-                        {"center", {o.center.x(), o.center.y(), o.center.z()}},
-                        {"normal", {o.normal.x(), o.normal.y(), o.normal.z()}},
-                        {"width_axis", {o.width_axis.x(), o.width_axis.y(), o.width_axis.z()}},
-                        {"width", o.width},
-                        {"height", o.height}});
-  j["openings"] = openings;
-  json groups = json::array();
-  for (const auto& g : groups_)
-    groups.push_back({{"name", g.name}, {"count", g.count}, {"start", {g.start.x(), g.start.y(), g.start.z()}},
-                      {"goal", {g.goal.x(), g.goal.y(), g.goal.z()}}, {"controller", g.controller_type}});
-  j["groups"] = groups;
-  j["robot_radius"] = limits_.radius;
-  return j.dump(2) + "\n";
+}
+
+void MetricsAccumulator::on_step(const Simulation& sim, const StepView& step) {
+  accumulate_state(step.t, step.before, *step.truth);
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    RobotSums& m = robots_[i];
+    m.L += (step.after[i].p - step.before[i].p).norm();
+    m.sum_u_cmd += step.u_cmd[i].norm();
+    m.sum_u_applied += step.u_applied[i].norm();
+    const ControlReport& r = step.reports[i];
+    sum_compute_ += step.compute_seconds[i];
+    candidates_ += r.candidates;
+    iterations_ += r.iterations;
+    energy_ += r.energy_evaluations;
+    reused_ += r.reused_evaluations;
+    max_iterations_ = std::max(max_iterations_, r.iterations);
+  }
+  ++control_steps_;
+  (void)sim;
+}
+
+void MetricsAccumulator::on_finish(const Simulation& sim, std::span<const RobotState> final_states,
+                                   const Perception& truth) {
+  accumulate_state(truth.t, final_states, truth);
+  (void)sim;
+}
+
+void MetricsAccumulator::accumulate_groups(double t, std::span<const RobotState> states, const Perception& truth) {
+  const SceneSettings& s = scene_.settings();
+  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+    const GroupRuntime& g = scene_.groups()[gi];
+    const ReferenceSample ref = g.reference->sample(t);
+    GroupSums& gm = groups_[gi];
+    Vec3 centroid = Vec3::Zero();
+    double dev = 0.0, worst = 0.0;
+    for (int k = 0; k < g.count; ++k) {
+      const size_t i = static_cast<size_t>(g.first + k);
+      centroid += states[i].p;
+      dev += (states[i].p - ref.p).norm();
+      worst = std::max(worst, (states[i].p - g.goal).norm());
+      // Steady state: moving with the reference and no obstacle in sight.
+      const auto& nbs = truth.neighbours[i];
+      if (!nbs.empty() && truth.obstacles[i].empty() && (states[i].v - ref.v).norm() < s.steady_tolerance) {
+        double nn = kNever;
+        for (int j : nbs) nn = std::min(nn, (states[static_cast<size_t>(j)].p - states[i].p).norm());
+        gm.sum_steady_nn += nn;
+        ++gm.steady_samples;
+      }
+    }
+    centroid /= g.count;
+    gm.sum_r_dev += dev / g.count;
+    gm.sum_centroid_dev += (centroid - ref.p).norm();
+    if (gm.time_to_goal < 0 && (centroid - g.goal).norm() <= s.centroid_tolerance && worst <= s.robot_tolerance)
+      gm.time_to_goal = t;
+  }
+}
+
+void MetricsAccumulator::accumulate_state(double t, std::span<const RobotState> states, const Perception& truth) {
+  accumulate_groups(t, states, truth);
+  const SceneSettings& s = scene_.settings();
+  const double rc = s.limits.radius;
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    RobotSums& m = robots_[i];
+    const Vec3& p = states[i].p;
+    double inter = kNever;
+    for (int j : truth.neighbours[i]) inter = std::min(inter, (states[static_cast<size_t>(j)].p - p).norm());
+    double dyn = kNever;
+    bool dyn_violation = false;
+    for (const BetaPoint& b : truth.obstacles[i])
+      if (b.dynamic) {
+        const double d = (b.p - p).norm();
+        dyn = std::min(dyn, d);
+        dyn_violation = dyn_violation || d <= rc + b.radius;
+      }
+    const double stat = truth.clearance[i];
+    const bool outside = !((p.array() >= s.arena_min.array()).all() && (p.array() <= s.arena_max.array()).all());
+    m.r_inter_min = std::min(m.r_inter_min, inter);
+    m.r_dynamic_min = std::min(m.r_dynamic_min, dyn);
+    m.r_static_min = std::min(m.r_static_min, stat);
+    const bool viol[4] = {inter <= 2 * rc, stat <= rc, dyn_violation, outside};
+    const double dist[3] = {inter, stat, dyn};
+    for (int r = 0; r < 4; ++r) {
+      if (r < 3) rules_[r].min_distance = std::min(rules_[r].min_distance, dist[r]);
+      if (viol[r]) {
+        ++rules_[r].robot_steps;
+        if (!m.in_violation[r]) ++rules_[r].events;
+      }
+      m.in_violation[r] = viol[r];
+    }
+  }
+  ++samples_;
+}
+
+// Per robot and per group, from the sums and the final state.
+void MetricsAccumulator::fill_groups(RunMetrics& m, std::span<const RobotState> states, GroupTotals& totals) const {
+  const SceneSettings& s = scene_.settings();
+  const double steps = static_cast<double>(std::max<int64_t>(1, control_steps_));
+  const double samples = static_cast<double>(std::max<int64_t>(1, samples_));
+  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+    const GroupRuntime& g = scene_.groups()[gi];
+    const GroupSums& gs = groups_[gi];
+    GroupResult gr;
+    gr.name = g.name;
+    gr.count = g.count;
+    gr.controller = g.controller_type;
+    Vec3 centroid = Vec3::Zero();
+    double worst = 0.0, L = 0.0, u = 0.0, ua = 0.0;
+    for (int k = 0; k < g.count; ++k) {
+      const size_t i = static_cast<size_t>(g.first + k);
+      const RobotSums& rs = robots_[i];
+      centroid += states[i].p;
+      worst = std::max(worst, (states[i].p - g.goal).norm());
+      RobotResult r;
+      r.id = g.first + k;
+      r.group = g.name;
+      r.L = rs.L;
+      r.u_avg = rs.sum_u_cmd / steps;
+      r.u_avg_applied = rs.sum_u_applied / steps;
+      r.r_inter_min = rs.r_inter_min;
+      r.r_static_min = rs.r_static_min;
+      r.r_dynamic_min = rs.r_dynamic_min;
+      r.r_min = std::min({rs.r_inter_min, rs.r_static_min, rs.r_dynamic_min});
+      r.final_goal_distance = (states[i].p - g.goal).norm();
+      L += r.L;
+      u += r.u_avg;
+      ua += r.u_avg_applied;
+      gr.r_static_min = std::min(gr.r_static_min, rs.r_static_min);
+      gr.r_dynamic_min = std::min(gr.r_dynamic_min, rs.r_dynamic_min);
+      gr.r_inter_min = std::min(gr.r_inter_min, rs.r_inter_min);
+      m.robots.push_back(std::move(r));
+    }
+    centroid /= g.count;
+    gr.final_centroid_goal_distance = (centroid - g.goal).norm();
+    gr.final_max_robot_goal_distance = worst;
+    gr.at_goal = gr.final_centroid_goal_distance <= s.centroid_tolerance && worst <= s.robot_tolerance;
+    gr.r_dev = gs.sum_r_dev / samples;
+    gr.r_dev_centroid = gs.sum_centroid_dev / samples;
+    gr.u_avg = u / g.count;
+    gr.u_avg_applied = ua / g.count;
+    gr.L_avg = L / g.count;
+    totals.u += u;
+    totals.u_applied += ua;
+    totals.L += L;
+    if (gs.steady_samples > 0) gr.steady_nn_distance = gs.sum_steady_nn / static_cast<double>(gs.steady_samples);
+    gr.steady_samples = gs.steady_samples;
+    if (gs.time_to_goal >= 0) gr.time_to_goal = gs.time_to_goal;
+    gr.reference_type = g.reference->type_name();
+    gr.reference_build_seconds = g.reference_build_seconds;
+    m.groups.push_back(std::move(gr));
+  }
+}
+
+RunMetrics MetricsAccumulator::result(const Simulation& sim, double wall_seconds) const {
+  RunMetrics m;
+  m.scene = sim.scene_name();
+  m.seed = sim.seed();
+  m.dt = sim.dt();
+  m.steps = sim.step_index();
+  m.simulated_time = sim.time();
+  GroupTotals totals;
+  fill_groups(m, sim.states(), totals);
+  bool any_collision = false;
+  for (int r = 0; r < 4; ++r) {
+    m.collisions[static_cast<size_t>(r)] = rules_[r];
+    m.collision_events += rules_[r].events;
+    any_collision = any_collision || rules_[r].robot_steps > 0;
+  }
+  double sum_rdev = 0.0;
+  OverallResult& o = m.overall;
+  m.success = !any_collision;
+  for (const GroupResult& g : m.groups) {
+    sum_rdev += g.r_dev;
+    o.r_static_min = std::min(o.r_static_min, g.r_static_min);
+    o.r_dynamic_min = std::min(o.r_dynamic_min, g.r_dynamic_min);
+    o.r_inter_min = std::min(o.r_inter_min, g.r_inter_min);
+    m.success = m.success && g.at_goal;
+  }
+  const double n = std::max(1, sim.robot_count());
+  o.r_dev = sum_rdev / static_cast<double>(std::max<size_t>(1, m.groups.size()));
+  o.u_avg = totals.u / n;
+  o.u_avg_applied = totals.u_applied / n;
+  o.L_avg = totals.L / n;
+  o.r_min = std::min({o.r_static_min, o.r_dynamic_min, o.r_inter_min});
+  const double steps = static_cast<double>(std::max<int64_t>(1, control_steps_));
+  const double rs = std::max<double>(1, static_cast<double>(control_steps_) * n);
+  ControllerStats& cs = m.controller_stats;
+  cs.candidates_per_robot_step = static_cast<double>(candidates_) / rs;
+  cs.iterations_per_robot_step = static_cast<double>(iterations_) / rs;
+  cs.energy_evaluations_per_robot_step = static_cast<double>(energy_) / rs;
+  cs.reused_evaluation_share = energy_ > 0 ? static_cast<double>(reused_) / static_cast<double>(energy_) : 0.0;
+  cs.max_iterations = max_iterations_;
+  if (!sim.sensing_model().exact()) m.sensing = SensingResult{sim.sensing(), sim.sensing_stats()};
+  TimingResult& tm = m.timing;
+  tm.t_cal_avg = sum_compute_ / steps;
+  tm.t_cal_per_robot_avg = sum_compute_ / rs;
+  tm.control_wall_per_step = control_wall_ / steps;
+  tm.wall_time = wall_seconds;
+  tm.real_time_factor = wall_seconds > 0 ? sim.time() / wall_seconds : 0.0;
+  tm.threads = sim.threads();
+  if (scene_.settings().control_budget > 0.0) tm.control_budget = scene_.settings().control_budget;
+  tm.over_budget_robot_steps = over_budget_;
+  if (const CommandTransport* t = sim.transport()) {
+    m.transport_name = t->name();
+    m.transport_json = t->stats_json();
+  }
+  return m;
 }
 
 }  // namespace gibbsflock

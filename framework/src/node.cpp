@@ -31,18 +31,32 @@ int parse_robot(const std::string& text, const std::vector<GroupRuntime>& groups
   throw ConfigError(where, "", "no group named '" + name + "'; robots: " + names);
 }
 
+namespace {
+// The group of robot `robot` in the scene file, or -1 (checked by the caller).
+int group_of(const LoadedScene& scene, int robot) {
+  int first = 0, g = 0;
+  for (const Params& gp : scene.params.get_records("groups")) {
+    const int count = static_cast<int>(gp.get_int("count"));
+    if (robot >= first && robot < first + count) return g;
+    first += count;
+    ++g;
+  }
+  return -1;
+}
+}  // namespace
+
 RobotNode::RobotNode(const LoadedScene& scene, const Registry& registry, int robot) : robot_(robot) {
-  SimulationOptions o;
-  o.only_robot = robot;
-  world_ = std::make_unique<Simulation>(scene, registry, o);
-  if (robot < 0 || robot >= world_->robot_count())
-    throw ConfigError(SourceLoc{scene.file, 0, 0}, "", "no robot " + std::to_string(robot) + " in the scene");
+  const int g = group_of(scene, robot);
+  if (g < 0) throw ConfigError(SourceLoc{scene.file, 0, 0}, "", "no robot " + std::to_string(robot) + " in the scene");
+  // Only its own group's reference and its own controller.
+  scene_ = std::make_unique<SceneRuntime>(scene, registry, 1, g);
+  controller_ = scene_->make_controller(robot);
   neighbours_.reserve(32);
   scratch_.reserve(32);
   clique_.reserve(33);
 }
 
-RobotNode::~RobotNode() = default;
+RobotNode::~RobotNode() { controller_.reset(); }
 
 void RobotNode::perceive(const PerceptionInput& in, const HeardStates& heard, int i, std::vector<int>& nb,
                          std::vector<BetaPoint>& beta) const {
@@ -60,9 +74,9 @@ Vec3 RobotNode::compute(int64_t step, const HeardStates& heard, ControlReport& r
     throw RunError("heard states do not cover the scene's " + std::to_string(n) + " robots");
   if (!heard.known[static_cast<size_t>(robot_)]) throw RunError("the robot's own state is not known");
   const double t = static_cast<double>(step) * dt();  // as Simulation::time()
-  world_->moving_obstacles(t, moving_);
+  scene_->moving_obstacles(t, moving_);
   PerceptionInput in;
-  in.world = &world_->world();
+  in.world = &scene_->world();
   in.limits = limits();
   in.states = heard.states;
   in.group = heard.group;
@@ -88,17 +102,12 @@ Vec3 RobotNode::compute(int64_t step, const HeardStates& heard, ControlReport& r
   member(robot_, beta_[0]);
   for (size_t k = 0; k < neighbours_.size(); ++k) member(neighbours_[k], beta_[k + 1]);
 
-  Observation obs;
-  obs.t = t;
-  obs.dt = dt();
-  obs.step = step;
-  obs.limits = limits();
-  obs.clique = std::span<const Agent>(clique_.data(), clique_.size());
-  obs.reference = group_runtime().reference.get();
+  const Observation obs = make_observation(t, dt(), step, limits(), std::span<const Agent>(clique_.data(), clique_.size()),
+                                           group_runtime().reference.get(), 0);
   report = ControlReport{};
   Vec3 u;
   try {
-    u = world_->controller(robot_).compute(obs, report);
+    u = controller_->compute(obs, report);
   } catch (const std::exception& e) {
     throw RunError("controller '" + group_runtime().controller_type + "' threw: " + e.what() + " (robot " +
                    std::to_string(robot_) + ", step " + std::to_string(step) + ")");

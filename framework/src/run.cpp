@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "gibbsflock/metrics.hpp"
 #include "gibbsflock/recorder.hpp"
 #include "gibbsflock/simulator.hpp"
 
@@ -70,7 +71,7 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
   // touched, so a configuration error leaves no folder behind.
   check_output_dir(options.out_dir, options.force);
   std::unique_ptr<Simulation> sim =
-      std::make_unique<Simulation>(scene, registry, SimulationOptions{options.threads, options.transport, -1});
+      std::make_unique<Simulation>(scene, registry, SimulationOptions{options.threads, options.transport});
   prepare_output_dir(options.out_dir, options.force);
   const fs::path out(options.out_dir);
   write_file_atomic((out / "status.json").string(), json{{"status", "running"}}.dump() + "\n");
@@ -151,8 +152,9 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
   fs::rename(partial, out / "trajectory.csv", ec);
   if (ec) throw OutputError("cannot finish trajectory.csv: " + ec.message());
   RunResult r;
-  r.metrics_json = sim->metrics_json(wall);
-  r.success = json::parse(r.metrics_json)["success"].get<bool>();
+  r.metrics = sim->metrics().result(*sim, wall);
+  r.metrics_json = to_json(r.metrics);
+  r.success = r.metrics.success;
   r.out_dir = options.out_dir;
   write_file_atomic((out / "metrics.json").string(), r.metrics_json);
   write_file_atomic((out / "status.json").string(), json{{"status", "complete"}, {"success", r.success}}.dump(2) + "\n");

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "gibbsflock/plant.hpp"
 #include "gibbsflock/config.hpp"
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/simulator.hpp"
@@ -207,7 +208,7 @@ double clearance(const Observation& obs, const Vec3& u) {
   RobotState x = obs.clique[0].state;
   double c = std::numeric_limits<double>::infinity();
   for (int k = 1; k <= 10; ++k) {
-    x = plant_step(x, u, kDt, lim.u_max, lim.v_max).next;
+    x = Plant(lim.u_max, lim.v_max).step(x, u, kDt).next;
     const double tau = k * kDt;
     for (size_t j = 1; j < obs.clique.size(); ++j)
       c = std::min(c, (x.p - obs.clique[j].state.p - tau * obs.clique[j].state.v).norm() - 2 * lim.radius);
@@ -275,7 +276,7 @@ TEST(GrfPredictive, PredictionEqualsThreePlantStepsWithTheInputHeld) {
   for (Eigen::Index m = 0; m < cand.cols(); ++m) {
     RobotState x = s.agents[0].state;
     for (int k = 0; k < 3; ++k) {  // H = 3 dt, input held
-      const PlantStep st = plant_step(x, cand.col(m), kDt, lim.u_max, lim.v_max);
+      const PlantStep st = Plant(lim.u_max, lim.v_max).step(x, cand.col(m), kDt);
       ASSERT_LT((st.u_applied - cand.col(m)).norm(), 1e-12) << "no saturation in this check";
       x = st.next;
     }
@@ -311,7 +312,7 @@ TEST(GrfPredictive, PredictedVelocityIsSaturatedLikeThePlant) {
   const Eigen::Matrix3Xd cand = candidates(*make<Sampler>("{type: uniform}"), Vec3::Zero());
   int saturated = 0;
   for (Eigen::Index m = 0; m < cand.cols(); ++m) {
-    const PlantStep st = plant_step(s.agents[0].state, cand.col(m), kH, 0.4, 0.3);  // one step of length H
+    const PlantStep st = Plant(0.4, 0.3).step(s.agents[0].state, cand.col(m), kH);  // one step of length H
     EXPECT_LE(rec.v.col(m).norm(), 0.3 + 1e-15);
     EXPECT_LT((rec.v.col(m) - st.next.v).norm(), 1e-15) << m;
     EXPECT_LT((rec.p.col(m) - st.next.p).norm(), 1e-15) << m;
@@ -374,7 +375,7 @@ TEST(GrfPredictive, CurrentInputNeighboursArePointMasses) {
   ASSERT_EQ(g_log.unary.size(), 2u);
   // The neighbour is one candidate: its last input held for H.
   ASSERT_EQ(g_log.unary[1].p.cols(), 1);
-  const PlantStep held = plant_step(s.agents[1].state, s.agents[1].u_prev, kH, 0.4, 0.3);
+  const PlantStep held = Plant(0.4, 0.3).step(s.agents[1].state, s.agents[1].u_prev, kH);
   EXPECT_LT((g_log.unary[1].p.col(0) - held.next.p).norm(), 1e-15);
   EXPECT_LT((g_log.unary[1].v.col(0) - held.next.v).norm(), 1e-15);
   const int64_t n0 = g_log.unary[0].p.cols();

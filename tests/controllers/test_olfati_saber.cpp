@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "gibbsflock/plant.hpp"
 #include "gibbsflock/simulator.hpp"
 #include "support/plugin_test.hpp"
 
@@ -303,7 +304,7 @@ TEST(OlfatiSaber, PreSaturateKeepsBothLimits) {
     EXPECT_LE(us.norm(), o.limits.u_max + 1e-12);
     EXPECT_LE((v + o.dt * us).norm(), o.limits.v_max + 1e-12);
     // The host's own saturation leaves it unchanged.
-    const PlantStep s = plant_step(RobotState{Vec3::Zero(), v}, us, o.dt, o.limits.u_max, o.limits.v_max);
+    const PlantStep s = Plant(o.limits.u_max, o.limits.v_max).step(RobotState{Vec3::Zero(), v}, us, o.dt);
     EXPECT_NEAR((s.u_applied - us).norm(), 0.0, 1e-12);
   }
 }
@@ -340,8 +341,8 @@ TEST(OlfatiSaber, TwoAgentsWithoutGammaSettleAtDOrEscapeTheShallowWell) {
       const std::vector<Agent> a = {agent(0, x0.p, x0.v), agent(1, x1.p, x1.v)};
       const std::vector<Agent> b = {agent(1, x1.p, x1.v), agent(0, x0.p, x0.v)};
       const Vec3 u0 = control(*c0, observation(a, kStill)), u1 = control(*c1, observation(b, kStill));
-      x0 = plant_step(x0, u0, 0.05, lim.u_max, lim.v_max).next;
-      x1 = plant_step(x1, u1, 0.05, lim.u_max, lim.v_max).next;
+      x0 = Plant(lim.u_max, lim.v_max).step(x0, u0, 0.05).next;
+      x1 = Plant(lim.u_max, lim.v_max).step(x1, u1, 0.05).next;
     }
   };
   RobotState x0, x1;

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "gibbsflock/plant.hpp"
 #include "gibbsflock/simulator.hpp"
 #include "support/plugin_test.hpp"
 
@@ -247,7 +248,7 @@ TEST(Vasarhelyi, CutoffKeepsTheDirectionAndCommandIsFeasible) {
     ASSERT_TRUE(uk.allFinite());
     EXPECT_LE(uk.norm(), o.limits.u_max + 1e-12);
     EXPECT_LE((v + o.dt * uk).norm(), o.limits.v_max + 1e-12);
-    const PlantStep s = plant_step(RobotState{Vec3::Zero(), v}, uk, o.dt, o.limits.u_max, o.limits.v_max);
+    const PlantStep s = Plant(o.limits.u_max, o.limits.v_max).step(RobotState{Vec3::Zero(), v}, uk, o.dt);
     EXPECT_NEAR((s.u_applied - uk).norm(), 0.0, 1e-12);
   }
 }
@@ -334,8 +335,8 @@ TEST(Vasarhelyi, TwoAgentsStartedCloseSeparateBeyondR0RepAndStop) {
     const std::vector<Agent> a = {agent(0, x0.p, x0.v), agent(1, x1.p, x1.v)};
     const std::vector<Agent> b = {agent(1, x1.p, x1.v), agent(0, x0.p, x0.v)};
     const Vec3 u0 = control(*c0, observation(a, ref)), u1 = control(*c1, observation(b, ref));
-    x0 = plant_step(x0, u0, 0.05, lim.u_max, lim.v_max).next;
-    x1 = plant_step(x1, u1, 0.05, lim.u_max, lim.v_max).next;
+    x0 = Plant(lim.u_max, lim.v_max).step(x0, u0, 0.05).next;
+    x1 = Plant(lim.u_max, lim.v_max).step(x1, u1, 0.05).next;
     closest = std::min(closest, (x1.p - x0.p).norm());
   }
   EXPECT_GE(closest, 0.25 - 1e-12);  // never closer than the start

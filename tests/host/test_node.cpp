@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "gibbsflock/node.hpp"
+#include "gibbsflock/simulator.hpp"
 #include "gibbsflock/run.hpp"
 #include "support/plugin_test.hpp"
 

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "gibbsflock/plant.hpp"
 #include "gibbsflock/run.hpp"
 #include "gibbsflock/simulator.hpp"
 #include "support/plugin_test.hpp"
@@ -23,7 +24,7 @@ TEST(Plant, SaturatesAccelerationThenVelocity) {
   RobotState x;
   x.p = Vec3(1, 2, 3);
   x.v = Vec3(0.29, 0, 0);
-  const PlantStep s = plant_step(x, Vec3(1.0, 0, 0), 0.05, 0.4, 0.3);
+  const PlantStep s = Plant(0.4, 0.3).step(x, Vec3(1.0, 0, 0), 0.05);
   EXPECT_NEAR(s.u_saturated.x(), 0.4, 1e-15);            // |u| <= u_max first
   EXPECT_NEAR(s.next.v.x(), 0.3, 1e-15);                  // then |v+| = 0.29 + 0.02 -> 0.3
   EXPECT_NEAR(s.u_applied.x(), (0.3 - 0.29) / 0.05, 1e-12);  // what the plant really did
@@ -33,7 +34,7 @@ TEST(Plant, SaturatesAccelerationThenVelocity) {
 TEST(Plant, ScalesVectorsInsteadOfClippingAxes) {
   RobotState x;
   x.v = Vec3(0.2, 0.2, 0.0);  // |v| = 0.283
-  const PlantStep s = plant_step(x, Vec3(0.4, 0.4, 0.0), 0.05, 0.4, 0.3);
+  const PlantStep s = Plant(0.4, 0.3).step(x, Vec3(0.4, 0.4, 0.0), 0.05);
   EXPECT_NEAR(s.u_saturated.norm(), 0.4, 1e-12);
   EXPECT_NEAR(s.u_saturated.x(), s.u_saturated.y(), 1e-15);  // direction kept
   EXPECT_NEAR(s.next.v.norm(), 0.3, 1e-12);
@@ -45,7 +46,7 @@ TEST(Plant, ExactDoubleIntegratorWithoutSaturation) {
   x.p = Vec3(0.1, 0.2, 0.3);
   x.v = Vec3(0.05, -0.02, 0.01);
   const Vec3 u(0.1, 0.05, -0.02);
-  const PlantStep s = plant_step(x, u, 0.05, 0.4, 0.3);
+  const PlantStep s = Plant(0.4, 0.3).step(x, u, 0.05);
   EXPECT_TRUE(s.next.p.isApprox(x.p + 0.05 * x.v + 0.5 * 0.0025 * u, 1e-14));
   EXPECT_TRUE(s.next.v.isApprox(x.v + 0.05 * u, 1e-14));
 }

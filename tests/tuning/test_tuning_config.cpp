@@ -161,9 +161,9 @@ TEST(TuningObjective, ErrorsNameTheLine) {
 
 TEST(TuningObjective, AnyCollisionIsWorseThanEveryCollisionFreeCandidate) {
   const Objective o = parse_objective_file(find_tuning_file("objectives", "default"));
-  RunMetrics terrible = {{"r_dev", 5}, {"u_avg", 0.4}, {"L_ratio", 3}, {"time_to_goal_ratio", 1}, {"success", 0},
+  MetricValues terrible = {{"r_dev", 5}, {"u_avg", 0.4}, {"L_ratio", 3}, {"time_to_goal_ratio", 1}, {"success", 0},
                          {"margin_min", 0.0}, {"violation_steps", 0}, {"violation_fraction", 0}, {"violation_depth", 0}};
-  RunMetrics great_but_touching = {{"r_dev", 0.1}, {"u_avg", 0.01}, {"L_ratio", 1.0}, {"time_to_goal_ratio", 0.5},
+  MetricValues great_but_touching = {{"r_dev", 0.1}, {"u_avg", 0.01}, {"L_ratio", 1.0}, {"time_to_goal_ratio", 0.5},
                                    {"success", 0}, {"margin_min", -1e-4}, {"violation_steps", 1},
                                    {"violation_fraction", 1e-5}, {"violation_depth", 1e-3}};
   const Score a = score(o, {terrible, terrible});
@@ -174,7 +174,7 @@ TEST(TuningObjective, AnyCollisionIsWorseThanEveryCollisionFreeCandidate) {
   EXPECT_GE(b.objective, 2.0);
   EXPECT_LT(a.objective, b.objective);
   // Among colliding candidates, deeper violations rank worse.
-  RunMetrics deeper = great_but_touching;
+  MetricValues deeper = great_but_touching;
   deeper["violation_depth"] = 0.5;
   EXPECT_GT(score(o, {deeper, terrible}).objective, b.objective);
   // The same holds for a weighted sum.
@@ -190,7 +190,7 @@ terms:
   - {metric: r_dev, sense: minimize, good: 0.2, bad: 0.6}
   - {metric: steady_nn_distance, sense: target, target: 0.42, tolerance: 0.1}
 )", "o");
-  RunMetrics m = {{"r_dev", 0.4}, {"steady_nn_distance", 0.47}, {"margin_inter", 1}, {"margin_static", 1},
+  MetricValues m = {{"r_dev", 0.4}, {"steady_nn_distance", 0.47}, {"margin_inter", 1}, {"margin_static", 1},
                   {"margin_dynamic", 0.0}, {"violation_fraction", 0}, {"violation_steps", 0}};
   const Score s = score(o, {m});
   EXPECT_NEAR(s.score, 0.5 * 0.5, 1e-12);
@@ -218,7 +218,7 @@ TEST(TuningObjective, MetricsOfARealRun) {
   ro.out_dir = gibbsflock::testing::temp_dir("tuning_metrics");
   ro.force = true;
   const RunResult r = run_scene(scene, reg(), ro);
-  const RunMetrics m = extract_metrics(r.metrics_json, f);
+  const MetricValues m = extract_metrics(r.metrics_json, f);
   for (const auto& [name, doc] : metric_catalogue()) EXPECT_TRUE(m.count(name)) << name;
   EXPECT_EQ(m.at("success"), 0.0);
   EXPECT_EQ(m.at("time_to_goal"), 5.0);  // never reached: the duration

@@ -57,7 +57,7 @@ double objective_of(const fs::path& cmp, const std::string& label, const std::ve
   for (const auto& s : sets) o.overrides.push_back(gibbsflock::parse_override(s));
   const gt::SceneFacts facts = gt::scene_facts(gibbsflock::load_scene(kDoors, o, gibbsflock::testing::registry()));
   const gt::Objective objective = gt::parse_objective_file(kSrc + "/tuning/objectives/default.yaml");
-  std::vector<gt::RunMetrics> runs;
+  std::vector<gt::MetricValues> runs;
   for (int seed : seeds) {
     const std::string text = read_file((cmp / label / ("seed" + std::to_string(seed)) / "metrics.json").string());
     EXPECT_FALSE(text.empty()) << label << " seed " << seed;

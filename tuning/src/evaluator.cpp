@@ -134,7 +134,7 @@ std::vector<PointResult> SimulationProblem::evaluate(const std::vector<Point>& x
   return out;
 }
 
-std::vector<std::vector<RunMetrics>> SimulationProblem::run_configs(const std::vector<std::vector<Override>>& extra,
+std::vector<std::vector<MetricValues>> SimulationProblem::run_configs(const std::vector<std::vector<Override>>& extra,
                                                                     const std::vector<std::string>& labels,
                                                                     const std::vector<uint64_t>& seeds,
                                                                     const std::string& out_root) {
@@ -146,7 +146,7 @@ std::vector<std::vector<RunMetrics>> SimulationProblem::run_configs(const std::v
       jobs.push_back(std::move(job));
     }
   const auto results = run_batch(jobs, registry_, threads_, true, {});
-  std::vector<std::vector<RunMetrics>> out(extra.size());
+  std::vector<std::vector<MetricValues>> out(extra.size());
   size_t j = 0;
   for (size_t c = 0; c < extra.size(); ++c)
     for (size_t s = 0; s < seeds.size(); ++s) out[c].push_back(extract_metrics(results[j++].metrics_json, setup_.facts));

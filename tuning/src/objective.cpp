@@ -61,10 +61,10 @@ const std::vector<std::pair<std::string, std::string>>& metric_catalogue() {
   return c;
 }
 
-RunMetrics extract_metrics(const std::string& metrics_json, const SceneFacts& facts) {
+MetricValues extract_metrics(const std::string& metrics_json, const SceneFacts& facts) {
   const json j = json::parse(metrics_json);
   auto num = [](const json& v) { return v.is_number() ? v.get<double>() : NAN; };
-  RunMetrics m;
+  MetricValues m;
   const json& o = j.at("overall");
   for (const char* k : {"r_dev", "u_avg", "u_avg_applied", "L_avg", "r_inter_min", "r_static_min", "r_dynamic_min"})
     m[k] = num(o.value(k, json()));
@@ -261,13 +261,13 @@ Objective parse_objective_text(const std::string& text, const std::string& origi
 }
 
 namespace {
-double metric(const RunMetrics& m, const std::string& k) {
+double metric(const MetricValues& m, const std::string& k) {
   const auto it = m.find(k);
   return it == m.end() ? NAN : it->second;
 }
 }  // namespace
 
-Score score(const Objective& obj, const std::vector<RunMetrics>& seeds) {
+Score score(const Objective& obj, const std::vector<MetricValues>& seeds) {
   Score s;
   if (seeds.empty()) {
     s.objective = INFINITY;
@@ -321,7 +321,7 @@ Score score(const Objective& obj, const std::vector<RunMetrics>& seeds) {
 
 size_t residual_count(const Objective& obj) { return obj.terms.size() + 4; }
 
-std::vector<double> residuals(const Objective& obj, const RunMetrics& m) {
+std::vector<double> residuals(const Objective& obj, const MetricValues& m) {
   std::vector<double> r;
   for (const auto& t : obj.terms) {
     double b = t.badness(metric(m, t.metric));

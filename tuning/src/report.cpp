@@ -8,7 +8,7 @@
 
 namespace gibbsflock::tuning {
 
-MeanStd mean_std(const std::vector<RunMetrics>& runs, const std::string& metric) {
+MeanStd mean_std(const std::vector<MetricValues>& runs, const std::string& metric) {
   MeanStd r;
   std::vector<double> v;
   for (const auto& m : runs) {
@@ -58,7 +58,7 @@ std::string g(double x) {
   return buf;
 }
 
-std::string cell(const std::vector<RunMetrics>& runs, const std::string& metric, bool sum) {
+std::string cell(const std::vector<MetricValues>& runs, const std::string& metric, bool sum) {
   if (runs.empty()) return "-";
   const MeanStd s = mean_std(runs, metric);
   if (s.n == 0) return "-";
@@ -75,7 +75,7 @@ std::string seeds_text(const std::vector<uint64_t>& s) {
   return out;
 }
 
-double violations(const std::vector<RunMetrics>& runs) {
+double violations(const std::vector<MetricValues>& runs) {
   double v = 0;
   for (const auto& m : runs) {
     const auto it = m.find("collision_events");

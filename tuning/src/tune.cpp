@@ -61,19 +61,19 @@ std::string digest(const std::vector<std::string>& files) {
   return buf;
 }
 
-json metrics_to_json(const RunMetrics& m) {
+json metrics_to_json(const MetricValues& m) {
   json j = json::object();
   for (const auto& [k, v] : m) j[k] = std::isfinite(v) ? json(v) : json(nullptr);
   return j;
 }
 
-RunMetrics metrics_from_json(const json& j) {
-  RunMetrics m;
+MetricValues metrics_from_json(const json& j) {
+  MetricValues m;
   for (const auto& [k, v] : j.items()) m[k] = v.is_number() ? v.get<double>() : NAN;
   return m;
 }
 
-json side_json(const std::vector<uint64_t>& seeds, const std::vector<RunMetrics>& runs, const Score& s) {
+json side_json(const std::vector<uint64_t>& seeds, const std::vector<MetricValues>& runs, const Score& s) {
   json j;
   j["objective"] = s.objective;
   j["score"] = s.score;

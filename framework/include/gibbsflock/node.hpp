@@ -1,9 +1,9 @@
-// One robot's controller on its own, as a robot's process runs it: it builds
-// the scene's static world, its group's reference and its own controller, and
-// computes its control from the states it heard, with the simulator's own
-// perception code (perception.hpp). Given the true states it returns exactly
-// the in-process command, bit for bit. Transport-independent: framework/dds
-// feeds it from Cyclone DDS.
+// One robot's controller on its own, as a robot's process runs it: it holds
+// only what that robot needs (the built scene's world and its group's
+// reference, its perception buffers and its controller), and computes its
+// control from the states it heard, with the simulator's own perception code
+// (perception.hpp). Given the true states it returns exactly the in-process
+// command, bit for bit. Transport-independent: framework/dds feeds it.
 #pragma once
 #include <memory>
 #include <span>
@@ -13,7 +13,7 @@
 #include "gibbsflock/perception.hpp"
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/scene.hpp"
-#include "gibbsflock/simulator.hpp"
+#include "gibbsflock/scene_runtime.hpp"
 
 namespace gibbsflock {
 
@@ -36,14 +36,14 @@ class RobotNode {
   ~RobotNode();
 
   int robot() const { return robot_; }
-  int group() const { return world_->robot_group()[static_cast<size_t>(robot_)]; }
-  const GroupRuntime& group_runtime() const { return world_->groups()[static_cast<size_t>(group())]; }
-  int robot_count() const { return world_->robot_count(); }
-  double dt() const { return world_->dt(); }
-  int64_t total_steps() const { return world_->total_steps(); }
-  const Limits& limits() const { return world_->limits(); }
-  // The scene as this node built it (groups, start states, world): not stepped.
-  const Simulation& scene() const { return *world_; }
+  int group() const { return scene_->robot_group()[static_cast<size_t>(robot_)]; }
+  const GroupRuntime& group_runtime() const { return scene_->group_of_robot(robot_); }
+  int robot_count() const { return scene_->robot_count(); }
+  double dt() const { return scene_->settings().dt; }
+  int64_t total_steps() const { return scene_->settings().total_steps; }
+  const Limits& limits() const { return scene_->settings().limits; }
+  // The scene as this node built it (groups, start states, world): never stepped.
+  const SceneRuntime& scene() const { return *scene_; }
 
   // The robot's control at `step` (t = step dt) from what it heard. The robot's
   // own entry must be known. Throws RunError if the controller throws.
@@ -53,7 +53,8 @@ class RobotNode {
   void perceive(const PerceptionInput& in, const HeardStates& heard, int i, std::vector<int>& nb,
                 std::vector<BetaPoint>& beta) const;
   int robot_;
-  std::unique_ptr<Simulation> world_;
+  std::unique_ptr<SceneRuntime> scene_;
+  Owned<Controller> controller_;
   std::vector<BetaPoint> moving_;
   std::vector<int> neighbours_, scratch_;
   std::vector<std::vector<BetaPoint>> beta_;  // [0]: the robot's own, then one per neighbour

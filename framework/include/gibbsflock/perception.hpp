@@ -7,9 +7,13 @@
 #include <vector>
 
 #include "gibbsflock/obstacle.hpp"
+#include "gibbsflock/step.hpp"
 #include "gibbsflock/types.hpp"
+#include "gibbsflock/worker_pool.hpp"
 
 namespace gibbsflock {
+
+class SceneRuntime;
 
 struct PerceptionInput {
   const World* world = nullptr;
@@ -53,8 +57,48 @@ inline Perceived perception_consider(const PerceptionInput& in, int i, int j, st
   return Perceived::kBeta;
 }
 
+// Robot i's observation: the one place it is assembled (the simulator and a robot's node both call it).
+inline Observation make_observation(double t, double dt, int64_t step, const Limits& limits,
+                                    std::span<const Agent> clique, const Reference* reference, uint64_t snapshot) {
+  Observation obs;
+  obs.t = t;
+  obs.dt = dt;
+  obs.step = step;
+  obs.limits = limits;
+  obs.clique = clique;
+  obs.reference = reference;
+  obs.snapshot = snapshot;
+  return obs;
+}
+
 // The canonical order of beta-points: static first, by source, then by position
 // (then velocity and radius), so that a list does not depend on discovery order.
 void sort_beta_points(std::vector<BetaPoint>& beta);
+
+// The simulator's perception stage: every robot's true perception at one
+// instant, through a uniform grid (cell >= the largest perception radius), with
+// buffers reserved once. Robots outside the arena fall in the border cells.
+class PerceptionStage {
+ public:
+  // keep_others: also list each robot's other-group robots within reach (a sensing model needs them).
+  PerceptionStage(const SceneRuntime& scene, bool keep_others);
+  void perceive(double t, std::span<const RobotState> states, RobotLoop& loop);
+  const Perception& truth() const { return truth_; }
+
+ private:
+  int cell_index(const Vec3& p) const;
+  void sort_into_cells(std::span<const RobotState> states);
+  void perceive_one(const PerceptionInput& in, int i);
+  static constexpr size_t kReservedNeighbours = 64;    // neighbour buffers reserved per robot (more grow them)
+  static constexpr size_t kReservedShapePoints = 256;  // obstacle points reserved per robot (more grow them)
+
+  const SceneRuntime& scene_;
+  bool keep_others_ = false;
+  Perception truth_;
+  double cell_ = 1.0;
+  Vec3 origin_ = Vec3::Zero();
+  Eigen::Vector3i cells_ = Eigen::Vector3i::Ones();
+  std::vector<int> cell_start_, cell_cursor_, cell_items_, robot_cell_;
+};
 
 }  // namespace gibbsflock

@@ -15,12 +15,13 @@
 #include <vector>
 
 #include "gibbsflock/params.hpp"
+#include "gibbsflock/plant.hpp"
 #include "gibbsflock/types.hpp"
 
 // Bumped on any change to an interface header, a struct that crosses the
 // boundary or the manifest layout. Exact match required.
-#define GIBBSFLOCK_PLUGIN_ABI_VERSION 5u  // 2: ParamType::Strings; 3: Agent/BetaPoint age; 4: snapshot, group_shared;
-                                          // 5: SceneInfo robot_count, max_obstacle_points, threads
+#define GIBBSFLOCK_PLUGIN_ABI_VERSION 6u  // 2: ParamType::Strings; 3: Agent/BetaPoint age; 4: snapshot, group_shared;
+                                          // 5: SceneInfo robot_count, max_obstacle_points, threads; 6: SceneInfo plant
 
 #define GIBBSFLOCK_STR2(x) #x
 #define GIBBSFLOCK_STR(x) GIBBSFLOCK_STR2(x)
@@ -106,6 +107,7 @@ struct SceneInfo {
   double dt = 0.05;
   double duration = 80.0;
   Limits limits;
+  Plant plant;  // the motion model the host integrates with (plant.hpp): predict with it
   Vec3 arena_min = Vec3::Zero();
   Vec3 arena_max = Vec3::Zero();
   // Set when the plugin belongs to a group (references, controllers).

@@ -5,6 +5,7 @@
 #include <functional>
 #include <string>
 
+#include "gibbsflock/metrics.hpp"
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/scene.hpp"
 #include "gibbsflock/transport.hpp"
@@ -29,7 +30,8 @@ struct RunOptions {
 
 struct RunResult {
   bool success = false;  // the scene's success rule
-  std::string metrics_json;
+  RunMetrics metrics;
+  std::string metrics_json;  // metrics.json as written
   std::string out_dir;
 };
 

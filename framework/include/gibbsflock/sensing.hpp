@@ -3,11 +3,16 @@
 // states for the metrics; controllers see only the perceived view.
 #pragma once
 #include <cstdint>
+#include <span>
+#include <vector>
 
 #include "gibbsflock/params.hpp"
+#include "gibbsflock/step.hpp"
 #include "gibbsflock/types.hpp"
 
 namespace gibbsflock {
+
+class SceneRuntime;
 
 // The scene's `sensing:` section. All zero: exact sensing (the paper's setting).
 struct SensingOptions {
@@ -49,6 +54,47 @@ struct SensingStats {
   double sum_age = 0.0;  // over every state used (fresh and held)
   double max_age = 0.0;
   void add(const SensingStats& o);
+};
+
+// The sensing stage: what each robot hears of the others, from the truth of
+// the perception stage (noise, delay, loss with held states). Exact sensing
+// (the paper's setting) has no view: controllers see the truth directly.
+class SensingModel {
+ public:
+  SensingModel(const SensingOptions& options, const SceneRuntime& scene);
+  bool exact() const { return exact_; }
+  const SensingOptions& options() const { return o_; }
+  // Once per step before perception: keeps the states that delayed messages carry.
+  void record(int64_t step, std::span<const RobotState> states, std::span<const Vec3> u_prev);
+  // Robot i's view at `step`: heard neighbours and beta-points (static points exact).
+  void view(int64_t step, int i, const Perception& truth, const Limits& limits);
+  std::span<const Agent> neighbours(int i) const { return view_neighbours_[static_cast<size_t>(i)]; }
+  std::span<Agent> neighbours(int i) { return view_neighbours_[static_cast<size_t>(i)]; }
+  const std::vector<BetaPoint>& obstacles(int i) const { return view_obstacles_[static_cast<size_t>(i)]; }
+  SensingStats stats() const;
+
+ private:
+  struct Heard {
+    int32_t id = -1;
+    int64_t stamp = 0;  // step the state was measured at
+    RobotState state;   // as heard, noise included
+    Vec3 u_prev = Vec3::Zero();
+  };
+  bool hear(int64_t step, int i, int j, RobotState& x, Vec3& u, double& age);
+
+  SensingOptions o_;
+  bool exact_ = true;
+  SensingNoise noise_;
+  double dt_ = 0.05;
+  int n_ = 0;
+  std::span<const RobotState> now_;  // this step's true states (set by record)
+  std::span<const Vec3> now_u_;
+  std::vector<RobotState> history_, initial_;  // ring of the last delay+1 steps' states, robot-major per slot
+  std::vector<Vec3> history_u_;
+  std::vector<std::vector<Heard>> heard_;            // last state received from each robot (with packet loss)
+  std::vector<std::vector<Agent>> view_neighbours_;  // neighbours as heard
+  std::vector<std::vector<BetaPoint>> view_obstacles_;
+  std::vector<SensingStats> stats_;
 };
 
 }  // namespace gibbsflock

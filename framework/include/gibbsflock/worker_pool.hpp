@@ -6,6 +6,7 @@
 #pragma once
 #include <atomic>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -47,6 +48,27 @@ class WorkerPool {
   void* ctx_ = nullptr;
   int n_ = 0;
   std::atomic<int> next_{0};
+};
+
+// "Every robot" loops of the simulation: small flocks run on the caller,
+// where a dispatch would cost more than their work.
+class RobotLoop {
+ public:
+  static constexpr int kParallelMinRobots = 16;
+  explicit RobotLoop(int threads) : threads_(threads < 1 ? 1 : threads) {
+    if (threads_ > 1) pool_ = std::make_unique<WorkerPool>(threads_);
+  }
+  int threads() const { return threads_; }
+  template <class F>
+  void operator()(int n, F& f) {
+    if (pool_ && n >= kParallelMinRobots) pool_->for_each(n, f);
+    else
+      for (int i = 0; i < n; ++i) f(i);
+  }
+
+ private:
+  int threads_ = 1;
+  std::unique_ptr<WorkerPool> pool_;
 };
 
 }  // namespace gibbsflock

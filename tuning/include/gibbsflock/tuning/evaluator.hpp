@@ -18,7 +18,7 @@ namespace gibbsflock::tuning {
 // What one point cost: its per-seed metrics (empty on failure) and score.
 struct PointDetail {
   Point u;
-  std::vector<RunMetrics> seeds;
+  std::vector<MetricValues> seeds;
   Score score;
   std::string error;  // why the point could not be evaluated
 };
@@ -47,7 +47,7 @@ class SimulationProblem : public Problem {
 
   // Runs arbitrary configurations (no tuned overrides: `extra` only) on `seeds`,
   // writing full result folders under out_root/<label>/seed<N>. Returns [config][seed].
-  std::vector<std::vector<RunMetrics>> run_configs(const std::vector<std::vector<Override>>& extra,
+  std::vector<std::vector<MetricValues>> run_configs(const std::vector<std::vector<Override>>& extra,
                                                    const std::vector<std::string>& labels,
                                                    const std::vector<uint64_t>& seeds, const std::string& out_root);
 

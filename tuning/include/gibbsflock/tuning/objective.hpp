@@ -23,10 +23,10 @@ struct SceneFacts {
 SceneFacts scene_facts(const LoadedScene& scene);
 
 // The metrics of one run (per seed), by name; NaN where not measured.
-using RunMetrics = std::map<std::string, double>;
+using MetricValues = std::map<std::string, double>;
 // Every metric name extract_metrics writes, with a one-line meaning.
 const std::vector<std::pair<std::string, std::string>>& metric_catalogue();
-RunMetrics extract_metrics(const std::string& metrics_json, const SceneFacts& facts);
+MetricValues extract_metrics(const std::string& metrics_json, const SceneFacts& facts);
 
 enum class Sense { Minimize, Maximize, Target };
 
@@ -68,11 +68,11 @@ struct Score {
   double severity = 0.0;   // mean over seeds of violation fraction + depth
   std::vector<double> per_seed;  // F_s (product) or S_s (sum)
 };
-Score score(const Objective& obj, const std::vector<RunMetrics>& seeds);
+Score score(const Objective& obj, const std::vector<MetricValues>& seeds);
 
 // The least-squares view of one seed (Ceres): one residual per term and four safety residuals.
 size_t residual_count(const Objective& obj);
-std::vector<double> residuals(const Objective& obj, const RunMetrics& m);
+std::vector<double> residuals(const Objective& obj, const MetricValues& m);
 
 // The objective as JSON text (recorded in tuning.json; a resume must match it).
 std::string objective_json(const Objective& obj);

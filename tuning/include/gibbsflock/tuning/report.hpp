@@ -12,7 +12,7 @@
 namespace gibbsflock::tuning {
 
 struct ReportSide {
-  std::vector<RunMetrics> runs;
+  std::vector<MetricValues> runs;
   Score score;
 };
 
@@ -43,6 +43,6 @@ struct MeanStd {
   double mean = 0, std = 0;
   int n = 0;
 };
-MeanStd mean_std(const std::vector<RunMetrics>& runs, const std::string& metric);
+MeanStd mean_std(const std::vector<MetricValues>& runs, const std::string& metric);
 
 }  // namespace gibbsflock::tuning

@@ -1,0 +1,107 @@
+// A scene as built objects, before anything is stepped: obstacle sources and
+// the static world, each group's reference, the start lattice (checked) and
+// the build contexts the controllers are made from. The simulation and a
+// robot's own node (node.hpp) build the same SceneRuntime, so both see the
+// same world, references and start states.
+#pragma once
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "gibbsflock/controller.hpp"
+#include "gibbsflock/obstacle.hpp"
+#include "gibbsflock/plant.hpp"
+#include "gibbsflock/reference.hpp"
+#include "gibbsflock/registry.hpp"
+#include "gibbsflock/scene.hpp"
+
+namespace gibbsflock {
+
+// A fault during a run (a plugin threw, returned NaN/inf, a state became non-finite).
+class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct GroupRuntime {
+  std::string name;
+  int first = 0;  // index of its first robot
+  int count = 0;
+  Vec3 start = Vec3::Zero();
+  Vec3 goal = Vec3::Zero();
+  std::string controller_type;
+  Owned<Reference> reference;
+  double reference_build_seconds = 0.0;  // wall time to build the reference (planning time for planners)
+};
+
+// "group G, robot i (#k of the group), step s (t = ... s)": where a run error happened.
+std::string robot_at(const GroupRuntime& g, int robot, int64_t step, double t);
+
+// What the scene file says about time, the arena and the success rule.
+struct SceneSettings {
+  std::string name;
+  uint64_t seed = 1;
+  double dt = 0.05;
+  double duration = 0.0;
+  int64_t total_steps = 0;
+  Limits limits;
+  Vec3 arena_min = Vec3::Zero(), arena_max = Vec3::Zero();
+  double centroid_tolerance = 0.3, robot_tolerance = 0.75, steady_tolerance = 0.02;
+  double control_budget = 0.0;  // [s]; 0: none
+  bool fail_over_budget = false;
+  int64_t record_every = 1;
+  SourceLoc arena_loc;  // where the arena is declared (for errors about its size)
+};
+
+class SceneRuntime {
+ public:
+  // Builds obstacles, the world, the references (all, or only `only_group`'s)
+  // and the start lattice, and checks the start. Throws ConfigError.
+  SceneRuntime(const LoadedScene& scene, const Registry& registry, int threads, int only_group = -1);
+  ~SceneRuntime();
+  SceneRuntime(const SceneRuntime&) = delete;
+  SceneRuntime& operator=(const SceneRuntime&) = delete;
+
+  const SceneSettings& settings() const { return settings_; }
+  const Plant& plant() const { return plant_; }
+  const World& world() const { return *world_; }
+  const std::vector<GroupRuntime>& groups() const { return groups_; }
+  const GroupRuntime& group_of_robot(int i) const { return groups_[static_cast<size_t>(group_of_[static_cast<size_t>(i)])]; }
+  std::span<const int> robot_group() const { return group_of_; }
+  const std::vector<RobotState>& start_states() const { return start_; }
+  int robot_count() const { return static_cast<int>(start_.size()); }
+  const std::vector<Owned<ObstacleSource>>& sources() const { return sources_; }
+  // Moving obstacles in the scene (over every source).
+  size_t moving_count() const { return dynamic_offset_.empty() ? 0 : moving_total_; }
+  double largest_moving_radius() const { return max_dynamic_radius_; }
+  // The moving obstacles at time t, as perception sees them (dynamic, source = index of their obstacle source).
+  void moving_obstacles(double t, std::vector<BetaPoint>& out) const;
+  // The most beta-points one robot of group g can perceive in a step.
+  int max_obstacle_points(int g) const;
+  // Robot i's controller, built from its group's preset.
+  Owned<Controller> make_controller(int i) const;
+
+ private:
+  void read_settings(const Params& s);
+  void build_obstacles(const Params& s, SceneInfo& info);
+  void build_groups(const Params& s, const SceneInfo& info, int only_group);
+  void check_start(const Params& s) const;
+
+  const Registry& registry_;
+  SceneSettings settings_;
+  Plant plant_;
+  std::vector<Owned<ObstacleSource>> sources_;
+  std::vector<int> dynamic_offset_;  // per source: offset into the moving obstacles
+  size_t moving_total_ = 0;
+  double max_dynamic_radius_ = 0.0;
+  std::unique_ptr<World> world_;
+  std::vector<GroupRuntime> groups_;
+  std::vector<std::unique_ptr<HostBuildContext>> contexts_;  // one per group, kept for the controllers
+  std::vector<const PluginEntry*> controller_entries_;
+  std::vector<RobotState> start_;
+  std::vector<int> group_of_;
+};
+
+}  // namespace gibbsflock

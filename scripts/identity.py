@@ -1,0 +1,135 @@
+#!/usr/bin/python3
+"""Byte-identity list: every shipped scene x every shipped preset, seeds 1-2,
+1 and 2 threads, and DDS lockstep on doors. Records the SHA-256 of each run's
+trajectory.csv and of its metrics.json without the timing fields, so that two
+builds (before and after a refactor) can be compared run by run.
+
+  scripts/identity.py record BUILD_BIN OUT.json [--jobs 2] [--only SUBSTR]
+  scripts/identity.py compare BEFORE.json AFTER.json
+
+`record` runs `BUILD_BIN/gibbsflock`; `compare` prints every run whose
+trajectory or metrics differ and exits 1 if any does.
+"""
+import argparse
+import concurrent.futures as cf
+import hashlib
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+SEEDS = (1, 2)
+THREADS = (1, 2)
+# Wall-clock figures: everything else in metrics.json is deterministic.
+TIMING_KEYS = {"timing", "transport", "reference_build_seconds"}
+# Added by the core redesign (results schema 1); absent from older results.
+ADDED_KEYS = {"schema"}
+
+
+def strip_timing(node):
+    if isinstance(node, dict):
+        return {k: strip_timing(v) for k, v in node.items() if k not in TIMING_KEYS | ADDED_KEYS}
+    if isinstance(node, list):
+        return [strip_timing(v) for v in node]
+    return node
+
+
+def digest_run(folder):
+    out = {}
+    traj = folder / "trajectory.csv"
+    metrics = folder / "metrics.json"
+    out["trajectory"] = hashlib.sha256(traj.read_bytes()).hexdigest() if traj.exists() else None
+    if metrics.exists():
+        m = strip_timing(json.loads(metrics.read_text()))
+        out["metrics"] = hashlib.sha256(json.dumps(m, sort_keys=True).encode()).hexdigest()
+    else:
+        out["metrics"] = None
+    return out
+
+
+def jobs():
+    scenes = sorted(p for p in (ROOT / "scenarios").glob("*.yaml"))
+    presets = sorted(p.stem for p in (ROOT / "scenarios" / "controllers").glob("*.yaml"))
+    for scene in scenes:
+        for preset in presets:
+            for seed in SEEDS:
+                for threads in THREADS:
+                    key = f"{scene.stem}/{preset}/seed{seed}/threads{threads}"
+                    yield key, ["run", str(scene), "--controller", preset, "--seed", str(seed),
+                                "--threads", str(threads)]
+    for seed in SEEDS:
+        yield f"doors/dds-lockstep/seed{seed}", ["launch", str(ROOT / "scenarios" / "doors.yaml"), "--transport",
+                                                 "dds", "--mode", "lockstep", "--seed", str(seed),
+                                                 "--domain", str(40 + seed)]
+
+
+def run_one(binary, key, args, scratch):
+    folder = pathlib.Path(scratch) / key.replace("/", "_")
+    cmd = [str(binary)] + args + ["--out", str(folder), "--force"]
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    entry = {"exit": proc.returncode}
+    entry.update(digest_run(folder))
+    if proc.returncode != 0:
+        entry["error"] = proc.stderr.strip().splitlines()[-1:] if proc.stderr else []
+    shutil.rmtree(folder, ignore_errors=True)
+    return key, entry
+
+
+def record(args):
+    binary = pathlib.Path(args.bin) / "gibbsflock"
+    todo = [(k, a) for k, a in jobs() if not args.only or args.only in k]
+    result = {}
+    with tempfile.TemporaryDirectory(prefix="gibbsflock-identity-") as scratch:
+        with cf.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            futures = [pool.submit(run_one, binary, k, a, scratch) for k, a in todo]
+            for n, f in enumerate(cf.as_completed(futures), 1):
+                key, entry = f.result()
+                result[key] = entry
+                if n % 20 == 0 or n == len(futures):
+                    print(f"{n}/{len(futures)} runs", file=sys.stderr, flush=True)
+    pathlib.Path(args.out).write_text(json.dumps(dict(sorted(result.items())), indent=1) + "\n")
+    failed = [k for k, e in result.items() if e["exit"] != 0]
+    print(f"{len(result)} runs recorded in {args.out}; {len(failed)} exited non-zero")
+    return 0
+
+
+def compare(args):
+    before = json.loads(pathlib.Path(args.before).read_text())
+    after = json.loads(pathlib.Path(args.after).read_text())
+    differ = []
+    for key in sorted(set(before) | set(after)):
+        a, b = before.get(key), after.get(key)
+        if a is None or b is None:
+            differ.append((key, "missing in " + ("before" if a is None else "after")))
+            continue
+        what = [f for f in ("exit", "trajectory", "metrics") if a.get(f) != b.get(f)]
+        if what:
+            differ.append((key, ", ".join(what) + " differ"))
+    for key, why in differ:
+        print(f"{key}: {why}")
+    same = len(set(before) & set(after)) - sum(1 for _, w in differ if not w.startswith("missing"))
+    print(f"{same} of {len(set(before) | set(after))} runs identical (trajectory.csv and non-timing metrics)")
+    return 1 if differ else 0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("record")
+    r.add_argument("bin", help="folder holding the gibbsflock executable (e.g. build/bin)")
+    r.add_argument("out")
+    r.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    r.add_argument("--only", default="", help="record only runs whose key contains this")
+    c = sub.add_parser("compare")
+    c.add_argument("before")
+    c.add_argument("after")
+    a = ap.parse_args()
+    return record(a) if a.cmd == "record" else compare(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
