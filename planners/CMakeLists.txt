@@ -1,6 +1,6 @@
 # The OMPL reference planner, built as the plugin `ompl` into the normal plugin folder.
 #
-# OMPL 1.5 (Debian bookworm) exports no target, only variables (research/framework.md 1.6):
+# OMPL 1.5 (Debian bookworm) exports no target, only variables (omplConfig.cmake; ompl::ompl comes in 1.7):
 # OMPL_INCLUDE_DIRS (/usr/include/ompl-1.5 plus /usr/include and Eigen) and OMPL_LIBRARIES
 # (libompl.so, three boost libraries and a bare `ode`). They are wrapped here in one INTERFACE
 # target. /usr/include is left out of the include path: as -isystem it breaks libstdc++'s

@@ -1,4 +1,4 @@
-# doors — the paper's scene (shared/spec/scenarios.md): two groups of four UAVs
+# doors — the paper's scene (docs/algorithm.md, "The doors scene"): two groups of four UAVs
 # that do not communicate, each following its own reference through its own
 # door frames, crossing diagonally between the walls near (8, 0, 1.2).
 name: doors

@@ -98,8 +98,8 @@ void StaticWorld::static_points(const Vec3& p, double range, std::vector<BetaPoi
 }
 
 double StaticWorld::clearance(const Vec3& p) const {
-  // Exact over all shapes (scenes hold tens of shapes; no FCL signed distance, see
-  // research/framework.md section 4).
+  // Exact over all shapes (scenes hold tens of shapes; no FCL signed distance: it
+  // gives wrong points or depths in FCL 0.7, fcl issues #275, #403, #570).
   double best = std::numeric_limits<double>::infinity();
   for (const auto& s : shapes_) best = std::min(best, signed_distance(*s, p));
   return best;

@@ -1,4 +1,4 @@
-// The paper's heuristic solution u_g (eq:Initial solution chapter5) used
+// The paper's heuristic solution u_g (its eq. (18)) used
 // directly as the control: the sum of every energy's negative-gradient and
 // damping terms, saturated at u_max. A baseline without candidate inference.
 #include <algorithm>

@@ -1,5 +1,5 @@
 // grf_predictive: the paper's heuristic predictive flocking controller
-// (Algorithm 1 with eq:rectify control space), composed of a candidate
+// (Algorithm 1 with the candidate set of eq. (19)), composed of a candidate
 // sampler and potential-energy plugins.
 //
 // Per step, for robot i with clique C = obs.clique (C[0] = i), members taken
@@ -16,8 +16,8 @@
 //     within r_s of each other, from the energies that are pairwise;
 //  3. mean-field coordinate ascent (gibbsflock/mean_field.hpp);
 //  4. u* = U_i[argmax q_i], lowest index on ties.
-// Optional hard safety filter on robot i's candidates (algorithm.md, "Known
-// weakness"; docs/deviations.md, "Safety in crowded crossings").
+// Optional hard safety filter on robot i's candidates (docs/algorithm.md, "Known
+// weakness and the safety filter"; docs/deviations.md, "Safety in crowded crossings").
 // Member blocks and pair matrices go through a CliqueCache: the group's one
 // (share_cliques, exact perception) so that each is computed once per step for
 // the whole group, or a private one. The private cache and the workspace are
@@ -94,11 +94,11 @@ class GrfPredictive final : public Controller {
                 ParamSpec::real("margin", 0.03, "m", 0.0, inf, "extra distance beyond the safety distance"),
                 ParamSpec::choice("fallback", "best_sampled", {"best_sampled", "braking", "uniform"},
                                   "when no sampled candidate passes: best_sampled keeps the sampled candidate of "
-                                  "largest clearance (algorithm.md); braking also tries full braking -u_max v/|v|; "
+                                  "largest clearance (docs/algorithm.md); braking also tries full braking -u_max v/|v|; "
                                   "uniform filters the sampler's set for u_g = 0 instead (heuristic_cone, uniform: "
                                   "the full grid). If still none passes, the one of largest clearance is kept"),
             },
-            "hard safety filter (algorithm.md, Known weakness); off in the paper"),
+            "hard safety filter (docs/algorithm.md, Known weakness); off in the paper"),
         ParamSpec::boolean("share_cliques", true,
                            "with exact perception, compute each member block (candidates, predicted states, unary "
                            "energies) and each pair matrix once per step for the whole group and reuse it in every "

@@ -1,6 +1,6 @@
 // olfati_saber: Algorithm 3 of Olfati-Saber, "Flocking for multi-agent dynamic
 // systems: algorithms and theory", IEEE TAC 51(3), 2006, as the seed paper's
-// first baseline (research/baselines.md sections 1, 5.1, 6.1, 7.1, 7.3).
+// first baseline (docs/baselines.md, "Olfati-Saber, Algorithm 3" and "Derivations").
 //
 //   u_i = u_alpha + u_beta + u_gamma                                   (an acceleration)
 //   u_alpha = c1_alpha sum_j phi_alpha(|q_j - q_i|_s) n_ij + c2_alpha sum_j a_ij (p_j - p_i)
@@ -11,22 +11,24 @@
 // a_ij = rho_h(|q_j - q_i|_s / r_a), b_ik = rho_hb(|qh_k - q_i|_s / d_b),
 // phi_alpha(z) = rho_h(z / r_a) phi(z - d_a), phi(z) = ((a+b) sigma_1(z+c) + a - b)/2,
 // c = |a-b|/sqrt(4ab), phi_beta(z) = rho_hb(z / d_b) (sigma_1(z - d_b) - 1). Every distance
-// parameter is Euclidean; r_a, d_a, d_b are their sigma-norms (baselines.md 5.4).
+// parameter is Euclidean; r_a, d_a, d_b are their sigma-norms (docs/baselines.md,
+// "Reading the paper's table").
 //
 // alpha-neighbours: obs.clique[1..] (same group, within r_s) closer than r_alpha.
 // beta-agents (Sec. VII of the paper) from robot i's beta-points:
 //  - static: the closest surface point as given (velocity 0); the beta-agent's
 //    velocity is P p_i with P = I - a a^T, a = (q_i - qh)/|q_i - qh| (exact on a
-//    face, an approximation on edges and vertices; baselines.md 1.7);
+//    face, an approximation on edges and vertices; docs/baselines.md, "Beta-agents");
 //  - dynamic (other-group robots, moving spheres): a sphere of radius R moving
 //    with v_o: qh = y + R a, ph = v_o + mu P (p_i - v_o), mu = min(1, R/|q_i - y|).
 //  A beta-agent counts when |qh - q_i| < r_beta (Olfati's r', the perception
 //  range of obstacles; not the seed's dynamic-obstacle radius, which each
 //  BetaPoint carries).
 // k_n: while robot i perceives at least two static beta-points, d_beta becomes
-// k_n d_beta (for every beta-agent); d_alpha is unchanged (baselines.md 5.3).
+// k_n d_beta (for every beta-agent); d_alpha is unchanged (docs/baselines.md,
+// "Dense obstacles (k_n)").
 //
-// Guards (baselines.md 1.9): coincident agents get an id-ordered unit direction
+// Guards (docs/baselines.md, "Edge cases"): coincident agents get an id-ordered unit direction
 // along x (the lower id is pushed to -x); an agent inside a dynamic sphere gets
 // its beta direction flipped so that the repulsion points outward. An agent
 // inside a static shape cannot be detected from its beta-point (the host gives

@@ -1,7 +1,8 @@
 // vasarhelyi: the flocking model of Vasarhelyi et al., "Optimized flocking of
 // autonomous drones in confined environments", Sci. Robot. 3 (2018), as the
 // seed paper's second baseline, adapted to the double integrator
-// (research/baselines.md sections 2, 5.2, 6.2, 7.2, 7.3).
+// (docs/baselines.md, "Vasarhelyi, adapted to the double integrator", and
+// "Derivations").
 //
 // The model computes a desired velocity
 //   v~_d = v_nav + sum_j v_rep_ij + sum_j v_frict_ij + sum_s v_shill_is
@@ -25,7 +26,7 @@
 // Neighbours: obs.clique[1..] (same group within r_s) closer than r_cluster.
 // k_n: no analogue in the model; by default a no-op (k_n_target: none); with
 // k_n_target: r0_rep the repulsion range becomes k_n r0_rep while at least two
-// static beta-points are perceived (baselines.md 5.3).
+// static beta-points are perceived (docs/baselines.md, "Dense obstacles (k_n)").
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -1,5 +1,5 @@
-// Position tracking psi_rp (eq:Attraction of virtual leader); heuristic:
-// eq:gradient of robot-leader plus damping -k'_rv v_ir.
+// Position tracking psi_rp (the paper's eq. (7)); heuristic: u_grp of
+// eq. (15) plus damping -k'_rv v_ir.
 #include <cmath>
 
 #include "gibbsflock/energy.hpp"

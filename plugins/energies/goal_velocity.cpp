@@ -1,4 +1,4 @@
-// Velocity tracking psi_rv (eq:Velocity cost). It has no heuristic term: the
+// Velocity tracking psi_rv (the paper's eq. (8)). It has no heuristic term: the
 // paper's u_g uses only the damping k'_rv of goal_position for velocity.
 #include <cmath>
 

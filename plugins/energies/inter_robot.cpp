@@ -1,6 +1,6 @@
-// Inter-robot potential psi_ar (eq:Attraction and repulsion): repulsion below
+// Inter-robot potential psi_ar (the paper's eq. (3)): repulsion below
 // r_f, attraction from r_f to k_t r_f, then a linear tail that keeps the
-// gradient continuous. Heuristic: eq:gradient of inter-robot plus damping.
+// gradient continuous. Heuristic: u_gar of eq. (14) plus damping.
 #include <algorithm>
 #include <cmath>
 #include <numbers>

@@ -1,9 +1,9 @@
-// Direction potential psi_od (eq:obstacle avoidance, eq:bump function) and the
-// bypass term u_gob (eq:heuristic obstacle avoidance), as fixed in the spec
-// (algorithm.md): both act only inside the risk cone theta_ib < theta_III.
+// Direction potential psi_od (the paper's eqs. (5), (6)) and the bypass term
+// u_gob (eq. (17)), read as in docs/algorithm.md ("Risk sectors", "Bypass
+// direction"): both act only inside the risk cone theta_ib < theta_III.
 // Option u_go: per_obstacle gives psi_od one reference direction per beta-point
-// (algorithm.md "Not yet measured"; measured in docs/deviations.md, not used
-// by any preset) instead of the direction of the sum.
+// (docs/algorithm.md, "Reference direction u_go"; measured in docs/deviations.md,
+// not used by any preset) instead of the direction of the sum.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -34,7 +34,7 @@ class ObstacleDirection final : public Energy {
         ParamSpec::positive("k_ob", 10.0, "m/s^2", "bypass gain k_ob of u_gob"),
         ParamSpec::choice("u_go", "sum", {"sum", "per_obstacle"},
                           "reference direction of psi_od: sum = the direction of sum_beta (u_gob + u_gor) over all "
-                          "perceived obstacles (algorithm.md); per_obstacle = each beta's own: its bypass "
+                          "perceived obstacles (docs/algorithm.md); per_obstacle = each beta's own: its bypass "
                           "direction v_ob at t if beta is in the risk cone at t, else away from beta"),
     };
   }
@@ -117,7 +117,7 @@ class ObstacleDirection final : public Energy {
     }
   }
 
-  // The unit bypass direction v_ob of eq:heuristic obstacle avoidance for a
+  // The unit bypass direction v_ob of the paper's eq. (17) for a
   // robot at (pi, vi) and beta-point b; false outside the risk cone (or at
   // rest relative to b, or moving away), where there is no bypass.
   bool bypass(const Vec3& pi, const Vec3& vi, const BetaPoint& b, double r_c, Vec3& v_ob_out) const {
@@ -162,8 +162,9 @@ class ObstacleDirection final : public Energy {
     const double z = dp * std::sin(theta) / ((1.0 + k_delta_) * r_sum);
     return bump(z);
   }
-  // eq:bump function, cases in the order written, first match wins (with
-  // delta < lambda the middle case is empty, as algorithm.md intends).
+  // rho of the paper's eq. (6), cases in the order written, first match wins
+  // (with delta < lambda the middle case is empty, as intended: docs/algorithm.md,
+  // "Risk sectors").
   double bump(double z) const {
     if (z >= 0.0 && z < lambda_) return k_rho_;
     if (z >= lambda_ && z < delta_) return 1.0;

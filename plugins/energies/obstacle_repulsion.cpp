@@ -1,4 +1,4 @@
-// Obstacle repulsion psi_or (eq:Obstacle repulsion), cut to zero at and
+// Obstacle repulsion psi_or (the paper's eq. (4)), cut to zero at and
 // beyond its range; the range widens to k_n r_f among dense static obstacles.
 // Heuristic: u_gor = -grad psi_or, part of the avoidance direction u_go.
 #include <cmath>

@@ -1,4 +1,4 @@
-// heuristic_cone: the candidates of eq:rectify control space, biased by the
+// heuristic_cone: the candidates of the paper's eq. (19), biased by the
 // heuristic control u_g: only directions within k_u * pi of u_g.
 //
 // frame: world     — the world (theta, phi) grid of `uniform` filtered to the
@@ -173,4 +173,4 @@ class HeuristicConeSampler final : public Sampler {
 }  // namespace gibbsflock
 
 GIBBSFLOCK_PLUGIN(gibbsflock::HeuristicConeSampler, "heuristic_cone",
-                  "candidates within k_u*pi of the heuristic control u_g (eq:rectify control space)")
+                  "candidates within k_u*pi of the heuristic control u_g (the paper's eq. (19))")

@@ -1,4 +1,4 @@
-// uniform: every candidate of the (theta, phi) grid of eq:rectify control space
+// uniform: every candidate of the (theta, phi) grid of the paper's eq. (19)
 // (the paper's non-heuristic controller, k_u = 1).
 //
 // Directions e(theta, phi) = [cos phi cos theta, cos phi sin theta, sin phi],

@@ -1,4 +1,4 @@
-# The paper's heuristic solution u_g alone (eq:Initial solution chapter5),
+# The paper's heuristic solution u_g alone (its eq. (18)),
 # saturated at u_max: a pure artificial-potential-field controller with the
 # paper's gains. Useful as a reference point and for Theorem 2.
 type: apf_heuristic

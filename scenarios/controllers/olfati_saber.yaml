@@ -1,6 +1,6 @@
 # Olfati-Saber (2006), Algorithm 3, with the seed paper's table ("Algorithm
 # parameters", Olfati-saber column). Distances are Euclidean; the controller
-# takes their sigma-norms (research/baselines.md 5.1, 5.4). See docs/baselines.md.
+# takes their sigma-norms. See docs/baselines.md ("Reading the paper's table").
 type: olfati_saber
 d_alpha: 0.421     # m, desired inter-robot distance (= r_f)
 r_alpha: 0.4631    # m, alpha interaction range (= r_s)

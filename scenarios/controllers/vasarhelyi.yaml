@@ -2,7 +2,7 @@
 # paper's table ("Algorithm parameters", Vasarhelyi column). The model's
 # desired velocity v_d is commanded as u = sat_umax((v_d - v)/tau); the
 # self-propulsion term is replaced by tracking of the group's reference
-# (research/baselines.md 5.2, 6.2, 7.2). See docs/baselines.md.
+# (docs/baselines.md, "Derivations").
 type: vasarhelyi
 r0_rep: 0.421      # m (= r_f)
 r_cluster: 0.4631  # m, interaction range (= r_s)
@@ -21,6 +21,6 @@ p_shill: 0.3       # 1/s
 a_shill: 0.2       # m/s^2
 dynamic_obstacles: shill  # not in the paper: other-group robots get a shill on their surface moving with them
 v_max: 0.3         # not in the paper: the cutoff speed, the robot's v_max
-k_track: 0.5       # not in the paper: reference tracking gain (1/s), inferred (research/baselines.md 5.4)
+k_track: 0.5       # not in the paper: reference tracking gain (1/s), inferred (docs/baselines.md, "Reading the paper's table")
 v_nav_max: 0.3     # not in the paper: bound of the tracking correction (m/s), v_max
 tau: 0.05          # not in the paper: velocity-to-acceleration time constant (s), = dt as in SwarmLab

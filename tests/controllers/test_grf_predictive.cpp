@@ -499,7 +499,7 @@ TEST(GrfPredictive, SafetyFilterFallbackWhenNoConeCandidatePasses) {
     return false;
   };
   ControlReport r_def, r_best, r_uni, r_brk;
-  // Default (algorithm.md) = best_sampled: the cone's candidate of largest clearance, still too close.
+  // Default (docs/algorithm.md) = best_sampled: the cone's candidate of largest clearance, still too close.
   const Vec3 u_def = run("{enabled: true}", r_def);
   const Vec3 u_best = run("{enabled: true, fallback: best_sampled}", r_best);
   EXPECT_EQ(u_def, u_best);

@@ -1,6 +1,6 @@
 // olfati_saber: Algorithm 3 of Olfati-Saber (2006). Each term against values
-// computed by hand (an independent Python transcription of the formulas of
-// research/baselines.md section 1; intermediate values are given in the
+// computed by hand (an independent Python transcription of the formulas in
+// docs/baselines.md, "Olfati-Saber, Algorithm 3"; intermediate values are given in the
 // comments), the guards, and a closed-loop run in open_space.
 //
 // Defaults: eps = 0.1, d = 0.421 (sigma 0.08823126221836786), r = 0.4631
@@ -393,7 +393,8 @@ TEST(OlfatiSaber, OpenSpaceFlockFollowsTheReference) {
     }
     // No collision (2 r_c = 0.24) at any time.
     EXPECT_GT(min_pair, 0.24) << "seed " << seed;
-    // Spacing: the gamma pull compresses the lattice below d (baselines.md 1.9, 5.4): within [0.8 d, d].
+    // Spacing: the gamma pull compresses the lattice below d (docs/baselines.md, "Edge cases",
+    // "Reading the paper's table"): within [0.8 d, d].
     EXPECT_GE(nn_lo, 0.8 * 0.421) << "seed " << seed;
     EXPECT_LE(nn_hi, 0.421) << "seed " << seed;
     // The end state is the regular tetrahedron of the static force balance

@@ -1,5 +1,5 @@
 // vasarhelyi: the 2018 model on a double integrator. Each term against values
-// computed by hand from research/baselines.md section 2 (arithmetic in the
+// computed by hand from the formulas in docs/baselines.md (arithmetic in the
 // comments), the guards, the velocity-to-acceleration conversion, and a
 // closed-loop run in open_space.
 //
@@ -286,7 +286,7 @@ TEST(Vasarhelyi, AgentOnABetaPointOrInsideASphereStaysFinite) {
   auto c = make<Controller>("{type: vasarhelyi}");
   // On a static beta-point: the shill has no direction and stands still; D = 0 gives the full
   // correction v_s - v_i = -v_i on top of v_nav = 0, so v_d = (-0.01, 0, 0) (with self-propulsion
-  // v_nav ~ v_i this would be v_d = v_s = 0; baselines.md 7.2 replaces it by tracking).
+  // v_nav ~ v_i this would be v_d = v_s = 0; docs/baselines.md, "Reference tracking", replaces it).
   const std::vector<BetaPoint> on = {static_point(Vec3(1, 1, 1))};
   const LineReference ref(Vec3(1, 1, 1), Vec3::Zero());
   const std::vector<Agent> a = {agent(0, Vec3(1, 1, 1), Vec3(0.01, 0, 0), on)};

@@ -61,7 +61,7 @@ HeuristicSum heuristic(const Energy& e, const RobotState& s, const std::vector<B
 
 // Geometry used below: robot at the origin moving +x at 0.3 m/s, a static beta at
 // (0.3, y, 0); r_beta + r_c = 0.12, (1 + k_delta)(r_beta + r_c) = 0.18, lambda = 2/3,
-// z = y / 0.18. Values from python with the formulas of algorithm.md.
+// z = y / 0.18. Values from python with the formulas of docs/algorithm.md ("Risk sectors").
 
 TEST(ObstacleDirection, SectorIHighestRisk) {
   auto e = make<Energy>("{type: obstacle_direction}");

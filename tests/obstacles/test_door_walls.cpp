@@ -1,4 +1,4 @@
-// door_walls: the frame decomposition of the doors scene (scenarios.md), the
+// door_walls: the frame decomposition of the doors scene (docs/algorithm.md), the
 // openings it reports, and every configuration error.
 #include <gtest/gtest.h>
 

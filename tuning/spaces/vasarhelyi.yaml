@@ -19,7 +19,7 @@ parameters:
   - {path: groups.*.controller.r0_shill, lower: 0.0, upper: 0.4}
   # [0.01, 1] -> [0.1, 3]: the 2000-evaluation optimum was on the upper bound 1; every tune found 0.7 or more, lower = the paper's 0.1
   - {path: groups.*.controller.v_shill, lower: 0.1, upper: 3.0, scale: log}
-  # [0.05, 20] -> [0.3, 50]: 2000-eval optimum 17 near the bound; below the paper's 0.3 the braking zone spans metres (research/baselines.md 2.10)
+  # [0.05, 20] -> [0.3, 50]: 2000-eval optimum 17 near the bound; below the paper's 0.3 the braking zone spans metres (docs/baselines.md, "Edge cases")
   - {path: groups.*.controller.p_shill, lower: 0.3, upper: 50, scale: log}
   # [0.05, 5] -> [0.2, 100]: 2000-eval optimum 4.7 near the bound; a large a_shill keeps the braking curve steep; lower = the paper's 0.2
   - {path: groups.*.controller.a_shill, lower: 0.2, upper: 100, scale: log}

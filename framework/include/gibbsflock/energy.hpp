@@ -11,7 +11,7 @@
 namespace gibbsflock {
 
 // What a term needs for its share of the heuristic control u_g of one robot
-// at the current time t (eq:Initial solution chapter5).
+// at the current time t (the paper's eq. (18)).
 struct HeuristicInput {
   const Agent& self;                       // state at t, obstacles perceived at t
   std::span<const RobotState> neighbours;  // same-group neighbours of this robot
@@ -20,7 +20,7 @@ struct HeuristicInput {
 };
 
 // u_g is summed over all terms. `avoidance` collects the obstacle-avoidance
-// part (u_gor + u_gob), whose direction is u_go of eq:obstacle avoidance.
+// part (u_gor + u_gob), whose direction is u_go of the paper's eq. (5).
 struct HeuristicSum {
   Vec3 total = Vec3::Zero();
   Vec3 avoidance = Vec3::Zero();

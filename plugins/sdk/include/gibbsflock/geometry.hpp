@@ -3,11 +3,11 @@
 //
 // Closest points are computed analytically (FCL is used for broadphase
 // culling only: its narrowphase nearest points are unreliable in penetration,
-// see research/framework.md section 4).
+// fcl issues #275, #403 and #570 on GitHub, open for FCL 0.7).
 //
-// Create shapes through the make_* functions: they allocate in the host
-// library, so a shape (and its shared_ptr control block) never points into a
-// plugin library that may be unloaded before the world is destroyed.
+// Create shapes through the make_* functions. The SDK is linked statically, so
+// they run in the calling plugin and a shape's code lives in that plugin's
+// library; the registry loads libraries with RTLD_NODELETE, so it stays mapped.
 #pragma once
 #include <memory>
 #include <string>
