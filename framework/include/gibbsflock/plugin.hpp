@@ -19,8 +19,8 @@
 
 // Bumped on any change to an interface header, a struct that crosses the
 // boundary or the manifest layout. Exact match required.
-#define GIBBSFLOCK_PLUGIN_ABI_VERSION 5u  // 2: ParamType::Strings; 3: Agent/BetaPoint age; 4: snapshot, group_shared;
-                                          // 5: SceneInfo robot_count, max_obstacle_points, threads
+// What each version changed: docs/plugins.md, "ABI versions".
+#define GIBBSFLOCK_PLUGIN_ABI_VERSION 5u
 
 #define GIBBSFLOCK_STR2(x) #x
 #define GIBBSFLOCK_STR(x) GIBBSFLOCK_STR2(x)
