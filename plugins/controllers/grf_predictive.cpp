@@ -111,6 +111,7 @@ class GrfPredictive final : public Controller {
 
   void configure(const Params& p, const BuildContext& ctx) override {
     horizon_ = p.get_double("horizon");
+    plant_ = ctx.scene().plant;
     if (horizon_ < ctx.scene().dt)
     {
       std::ostringstream msg;
@@ -478,13 +479,9 @@ class GrfPredictive final : public Controller {
       w.su.leftCols(n) = w.fu.leftCols(n);
     }
     for (int m = 0; m < n; ++m) {
-      const Vec3 u = w.su.col(m);
-      Vec3 v = a.state.v + h_pred * u;
-      const double vn = v.norm();
-      if (vn > lim.v_max) v *= lim.v_max / vn;
-      // Without saturation p + H v + H^2/2 u.
-      w.sv.col(m) = v;
-      w.sp.col(m) = a.state.p + 0.5 * h_pred * (a.state.v + v);
+      const PlantStep st = plant_.step(a.state, w.su.col(m), h_pred);  // the host's own plant
+      w.sv.col(m) = st.next.v;
+      w.sp.col(m) = st.next.p;
     }
     size_t obst = 0;
     for (const BetaPoint& b : a.obstacles) {
@@ -665,14 +662,11 @@ class GrfPredictive final : public Controller {
     const Limits& lim = obs.limits;
     const double dt = obs.dt > 0.0 ? obs.dt : 0.05;
     const int steps = filter_steps(obs);
-    Vec3 p = self.state.p, v = self.state.v;
+    RobotState x = self.state;
+    const Vec3& p = x.p;
     double c = std::numeric_limits<double>::infinity();
     for (int k = 1; k <= steps; ++k) {
-      Vec3 vn = v + dt * u;
-      const double s = vn.norm();
-      if (s > lim.v_max) vn *= lim.v_max / s;
-      p += 0.5 * dt * (v + vn);
-      v = vn;
+      x = plant_.step(x, u, dt).next;  // the host's own plant
       const double tau = k * dt;
       for (int j : w.threat_robots) {
         const RobotState& o = obs.clique[static_cast<size_t>(j)].state;
@@ -689,6 +683,7 @@ class GrfPredictive final : public Controller {
   }
 
   double horizon_ = 0.15;
+  Plant plant_;  // the scene's motion model: predictions integrate exactly as the host does
   MeanFieldOptions options_;
   Owned<Sampler> sampler_;
   std::vector<Owned<Energy>> energies_;

@@ -97,7 +97,8 @@ class OlfatiSaber final : public Controller {
     };
   }
 
-  void configure(const Params& p, const BuildContext&) override {
+  void configure(const Params& p, const BuildContext& ctx) override {
+    plant_ = ctx.scene().plant;
     eps_ = p.get_double("epsilon");
     d_a_ = p.get_double("d_alpha");
     r_a_ = p.get_double("r_alpha");
@@ -185,14 +186,8 @@ class OlfatiSaber final : public Controller {
     const Vec3 e = qi - ref.p;
     u += -c1g_ * e / std::sqrt(1.0 + e.squaredNorm()) - c2g_ * (pi - ref.v);
 
-    if (pre_saturate_) {
-      Vec3 v_next = pi + obs.dt * u;
-      const double vn = v_next.norm();
-      if (vn > obs.limits.v_max) v_next *= obs.limits.v_max / vn;
-      u = (v_next - pi) / obs.dt;
-      const double un = u.norm();
-      if (un > obs.limits.u_max) u *= obs.limits.u_max / un;
-    }
+    // What the host's plant would apply, so that its clipping never acts.
+    if (pre_saturate_) u = plant_.step(RobotState{qi, pi}, u, obs.dt).u_applied;
     return u;
   }
 
@@ -206,6 +201,7 @@ class OlfatiSaber final : public Controller {
   double c1a_ = 1.0, c2a_ = 1.0, c1b_ = 1.5, c2b_ = 1.0, c1g_ = 0.4, c2g_ = 1.2649110640673518;
   double d_a_s_ = 0.0, r_a_s_ = 0.0;
   bool pre_saturate_ = false;
+  Plant plant_;  // the scene's motion model
 };
 
 }  // namespace

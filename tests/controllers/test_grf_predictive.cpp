@@ -765,3 +765,59 @@ TEST(GrfPredictive, EdgeCasesAndValidation) {
 
 }  // namespace
 }  // namespace gibbsflock
+
+
+namespace gibbsflock {
+namespace {
+// One plant model (plant.hpp): with H = dt and no filter, the candidate the
+// controller chose was predicted to land exactly where the simulator's plant
+// puts the robot, bit for bit, at every step of doors. A shadow controller of
+// the same configuration, fed each robot's observation, logs its predictions.
+TEST(GrfPredictive, PredictionAtHorizonDtIsTheSimulatorsNextStateBitForBit) {
+  const std::string ctrl =
+      "{type: grf_predictive, horizon: 0.05, safety_filter: {enabled: false},"
+      " sampler: {type: heuristic_cone, k_theta: 12, k_phi: 12, n_u: 2, k_u: 0.2},"
+      " energies: [{type: inter_robot, k_a: 12, k_t: 2, r_f: 0.421, k_av: 40},"
+      " {type: obstacle_repulsion, k_or: 20, r_f: 0.421, k_n: 1.6},"
+      " {type: obstacle_direction, k_od: 10, k_delta: 0.5, delta: 0.3, k_rho: 2, k_ob: 10},"
+      " {type: goal_position, k_rp: 5, k_rv_prime: 0.1}, {type: goal_velocity, k_rv: 15}]}";
+  SceneOptions o;
+  o.overrides = {parse_override("groups.*.controller=" + ctrl)};
+  const LoadedScene scene = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/doors.yaml", o, testing::registry());
+  Simulation sim(scene, testing::registry(), 1);
+  const int n = sim.robot_count();
+  std::vector<Owned<Controller>> shadow;
+  for (int i = 0; i < n; ++i) shadow.push_back(with_probe(ctrl));
+  std::vector<Vec3> u(static_cast<size_t>(n));
+  std::vector<std::vector<ProbeLog::Unary>> own(static_cast<size_t>(n));
+  int64_t checked = 0;
+  while (sim.step_index() < sim.total_steps()) {
+    sim.sense();
+    for (int i = 0; i < n; ++i) {
+      g_log.clear();
+      ControlReport rep;
+      u[static_cast<size_t>(i)] = shadow[static_cast<size_t>(i)]->compute(sim.observation(i), rep);
+      own[static_cast<size_t>(i)].clear();
+      for (const auto& rec : g_log.unary)
+        if (rec.id == i) own[static_cast<size_t>(i)].push_back(rec);
+    }
+    const std::vector<RobotState> before = sim.states();
+    sim.step();
+    for (int i = 0; i < n; ++i) {
+      const size_t ui = static_cast<size_t>(i);
+      ASSERT_EQ(sim.u_cmd()[ui], sim.scene().plant().saturate(u[ui])) << "the shadow flies as the robot, step " << sim.step_index();
+      const RobotState& next = sim.states()[ui];
+      bool found = false;
+      for (const auto& rec : own[ui])
+        for (Eigen::Index m = 0; m < rec.p.cols() && !found; ++m)
+          found = rec.p.col(m) == next.p && rec.v.col(m) == next.v;
+      ASSERT_TRUE(found) << "robot " << i << ", step " << sim.step_index() - 1 << ": no candidate predicted "
+                         << next.p.transpose() << " from " << before[ui].p.transpose();
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, sim.total_steps() * n);
+}
+
+}  // namespace
+}  // namespace gibbsflock
