@@ -14,6 +14,7 @@ add_library(gibbsflock SHARED
   src/perception_stage.cpp
   src/command_sources.cpp
   src/results_json.cpp
+  src/interrupt.cpp
   src/node.cpp
   src/sensing.cpp
   src/metrics.cpp

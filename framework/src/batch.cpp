@@ -10,6 +10,8 @@
 #include <sstream>
 #include <thread>
 
+#include "gibbsflock/interrupt.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -58,13 +60,15 @@ std::vector<RunResult> run_batch(const std::vector<BatchJob>& jobs, const Regist
   auto worker = [&] {
     while (true) {
       const size_t k = next++;
-      if (k >= jobs.size()) return;
+      if (k >= jobs.size() || interrupt_requested()) return;
       RunOptions o;
       o.out_dir = jobs[k].out_dir;
       o.force = force;
       o.threads = 1;
       try {
         results[k] = run_scene(jobs[k].scene, registry, o);
+      } catch (const RunInterrupted&) {
+        return;  // the folder is marked interrupted; the batch ends below
       } catch (const std::exception& e) {
         errors[k] = jobs[k].out_dir + ": " + e.what();
       }
@@ -79,6 +83,7 @@ std::vector<RunResult> run_batch(const std::vector<BatchJob>& jobs, const Regist
   std::vector<std::thread> pool;
   for (int t = 0; t < n; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  if (interrupt_requested()) throw RunInterrupted(static_cast<int64_t>(done.load()));
   for (const auto& e : errors)
     if (!e.empty()) throw RunErrorInBatch(e);
   return results;
@@ -92,24 +97,29 @@ const std::vector<std::string>& summary_metrics() {
   return m;
 }
 
-std::vector<std::pair<std::string, double>> summary_of(const std::string& metrics_json) {
-  const json j = json::parse(metrics_json);
-  auto num = [](const json& v) { return v.is_number() ? v.get<double>() : NAN; };
-  std::vector<std::pair<std::string, double>> out;
-  for (const char* k : {"r_dev", "u_avg", "u_avg_applied", "L_avg", "r_static_min", "r_dynamic_min", "r_inter_min"})
-    out.emplace_back(k, num(j["overall"][k]));
-  out.emplace_back("t_cal_avg", num(j["timing"]["t_cal_avg"]));
+std::vector<std::pair<std::string, double>> summary_of(const RunMetrics& m) {
+  auto num = [](double v) { return std::isfinite(v) ? v : NAN; };
+  const OverallResult& o = m.overall;
+  std::vector<std::pair<std::string, double>> out = {
+      {"r_dev", o.r_dev},       {"u_avg", o.u_avg},
+      {"u_avg_applied", o.u_avg_applied}, {"L_avg", o.L_avg},
+      {"r_static_min", num(o.r_static_min)}, {"r_dynamic_min", num(o.r_dynamic_min)},
+      {"r_inter_min", num(o.r_inter_min)},   {"t_cal_avg", m.timing.t_cal_avg}};
+  // Groups in name order (the order of metrics.json's "groups" object), so the mean is summed alike everywhere.
+  std::vector<const GroupResult*> groups;
+  for (const GroupResult& g : m.groups) groups.push_back(&g);
+  std::sort(groups.begin(), groups.end(), [](const GroupResult* a, const GroupResult* b) { return a->name < b->name; });
   double nn = 0;
   int count = 0;
-  for (const auto& [name, g] : j["groups"].items())
-    if (g["steady_nn_distance"].is_number()) {
-      nn += g["steady_nn_distance"].get<double>();
+  for (const GroupResult* g : groups)
+    if (g->steady_nn_distance) {
+      nn += *g->steady_nn_distance;
       ++count;
     }
   out.emplace_back("steady_nn_distance", count ? nn / count : NAN);
-  out.emplace_back("candidates_per_robot_step", num(j["controller_stats"]["candidates_per_robot_step"]));
-  out.emplace_back("iterations_per_robot_step", num(j["controller_stats"]["iterations_per_robot_step"]));
-  out.emplace_back("collision_events", num(j["collision_events"]));
+  out.emplace_back("candidates_per_robot_step", m.controller_stats.candidates_per_robot_step);
+  out.emplace_back("iterations_per_robot_step", m.controller_stats.iterations_per_robot_step);
+  out.emplace_back("collision_events", static_cast<double>(m.collision_events));
   return out;
 }
 
@@ -126,12 +136,10 @@ Stats aggregate(const std::vector<RunResult>& runs) {
   std::vector<std::vector<double>> values(summary_metrics().size());
   int successes = 0;
   for (const auto& r : runs) {
-    const auto sm = summary_of(r.metrics_json);
+    const auto sm = summary_of(r.metrics);
     for (size_t k = 0; k < sm.size(); ++k)
       if (std::isfinite(sm[k].second)) values[k].push_back(sm[k].second);
-    const json j = json::parse(r.metrics_json);
-    for (const auto& [rule, c] : j["collisions"].items())
-      s.collisions[rule] = s.collisions.value(rule, 0) + c["events"].get<int64_t>();
+    for (const RuleResult& c : r.metrics.collisions) s.collisions[c.name] = s.collisions.value(c.name, 0) + c.events;
     successes += r.success ? 1 : 0;
   }
   for (size_t k = 0; k < values.size(); ++k) {
@@ -202,7 +210,7 @@ void write_comparison(const std::string& out, const ComparisonInput& in) {
       run["seed"] = in.seeds[k];
       run["dir"] = in.dirs[c][k];
       run["success"] = in.results[c][k].success;
-      for (const auto& [name, v] : summary_of(in.results[c][k].metrics_json))
+      for (const auto& [name, v] : summary_of(in.results[c][k].metrics))
         run[name] = std::isfinite(v) ? json(v) : json(nullptr);
       r["runs"].push_back(run);
     }

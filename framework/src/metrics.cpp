@@ -19,11 +19,10 @@ const GroupResult* RunMetrics::group(const std::string& name) const {
 MetricsAccumulator::MetricsAccumulator(const SceneRuntime& scene) : scene_(scene) {
   robots_.assign(static_cast<size_t>(scene.robot_count()), RobotSums{});
   groups_.assign(scene.groups().size(), GroupSums{});
-  const char* names[4] = {"inter_robot", "static", "dynamic", "arena"};
   const double rc = scene.settings().limits.radius;
   const double thresholds[3] = {2 * rc, rc, 2 * rc};
   for (int r = 0; r < 4; ++r) {
-    rules_[r].name = names[r];
+    rules_[r].name = kSafetyRuleNames[static_cast<size_t>(r)];
     if (r < 3) rules_[r].threshold = thresholds[r];
   }
 }

@@ -140,6 +140,134 @@ std::string to_json(const RunMetrics& m) {
   return j.dump(2) + "\n";
 }
 
+namespace {
+double dist_of(const json& v) { return v.is_number() ? v.get<double>() : kNever; }
+std::optional<double> optional_of(const json& v) {
+  return v.is_number() ? std::optional<double>(v.get<double>()) : std::nullopt;
+}
+
+RobotResult robot_of(const json& r) {
+  RobotResult o;
+  o.id = r.at("id").get<int>();
+  o.group = r.at("group").get<std::string>();
+  o.L = r.at("L").get<double>();
+  o.u_avg = r.at("u_avg").get<double>();
+  o.u_avg_applied = r.at("u_avg_applied").get<double>();
+  o.r_min = dist_of(r.at("r_min"));
+  o.r_inter_min = dist_of(r.at("r_inter_min"));
+  o.r_static_min = dist_of(r.at("r_static_min"));
+  o.r_dynamic_min = dist_of(r.at("r_dynamic_min"));
+  o.final_goal_distance = r.at("final_goal_distance").get<double>();
+  return o;
+}
+
+GroupResult group_of(const std::string& name, const json& g) {
+  GroupResult o;
+  o.name = name;
+  o.count = g.at("count").get<int>();
+  o.controller = g.at("controller").get<std::string>();
+  o.r_dev = g.at("r_dev").get<double>();
+  o.r_dev_centroid = g.at("r_dev_centroid").get<double>();
+  o.u_avg = g.at("u_avg").get<double>();
+  o.u_avg_applied = g.at("u_avg_applied").get<double>();
+  o.L_avg = g.at("L_avg").get<double>();
+  o.r_static_min = dist_of(g.at("r_static_min"));
+  o.r_dynamic_min = dist_of(g.at("r_dynamic_min"));
+  o.r_inter_min = dist_of(g.at("r_inter_min"));
+  o.steady_nn_distance = optional_of(g.at("steady_nn_distance"));
+  o.steady_samples = g.at("steady_samples").get<int64_t>();
+  o.final_centroid_goal_distance = g.at("final_centroid_goal_distance").get<double>();
+  o.final_max_robot_goal_distance = g.at("final_max_robot_goal_distance").get<double>();
+  o.time_to_goal = optional_of(g.at("time_to_goal"));
+  o.at_goal = g.at("at_goal").get<bool>();
+  o.reference_type = g.at("reference_type").get<std::string>();
+  o.reference_build_seconds = g.at("reference_build_seconds").get<double>();
+  return o;
+}
+
+void rest_of(const json& j, RunMetrics& m) {
+  const json& col = j.at("collisions");
+  for (RuleResult& r : m.collisions) {
+    const json& c = col.at(r.name);
+    r.robot_steps = c.at("robot_steps").get<int64_t>();
+    r.events = c.at("events").get<int64_t>();
+    r.threshold = c.contains("threshold") ? optional_of(c["threshold"]) : std::nullopt;
+    r.min_distance = c.contains("min_distance") ? dist_of(c["min_distance"]) : kNever;
+  }
+  m.collision_events = j.at("collision_events").get<int64_t>();
+  m.success = j.at("success").get<bool>();
+  const json& cs = j.at("controller_stats");
+  m.controller_stats = ControllerStats{cs.at("candidates_per_robot_step").get<double>(),
+                                       cs.at("iterations_per_robot_step").get<double>(),
+                                       cs.at("energy_evaluations_per_robot_step").get<double>(),
+                                       cs.at("reused_evaluation_share").get<double>(),
+                                       cs.at("max_iterations").get<int64_t>()};
+  const json& tm = j.at("timing");
+  TimingResult& t = m.timing;
+  t.t_cal_avg = tm.at("t_cal_avg").get<double>();
+  t.t_cal_per_robot_avg = tm.at("t_cal_per_robot_avg").get<double>();
+  t.control_wall_per_step = tm.at("control_wall_per_step").get<double>();
+  t.wall_time = tm.at("wall_time").get<double>();
+  t.real_time_factor = tm.at("real_time_factor").get<double>();
+  t.threads = tm.at("threads").get<int>();
+  if (tm.contains("control_budget")) {
+    t.control_budget = tm["control_budget"].get<double>();
+    t.over_budget_robot_steps = tm.at("over_budget_robot_steps").get<int64_t>();
+  }
+  if (j.contains("transport")) {
+    m.transport_name = j["transport"].value("name", std::string("transport"));
+    m.transport_json = j["transport"].dump();
+  }
+}
+
+void sensing_of(const json& se, RunMetrics& m, double dt) {
+  SensingResult r;
+  r.options.position_noise = se.at("position_noise").get<double>();
+  r.options.velocity_noise = se.at("velocity_noise").get<double>();
+  r.options.delay_steps = static_cast<int>(std::lround(se.at("delay").get<double>() / dt));
+  r.options.packet_loss = se.at("packet_loss").get<double>();
+  r.options.max_age = se.at("max_age").get<double>();
+  r.options.extrapolate = se.at("extrapolate").get<bool>();
+  r.options.obstacle_noise = se.at("obstacle_noise").get<bool>();
+  r.stats.heard = se.at("states_heard").get<int64_t>();
+  r.stats.lost = se.at("states_lost").get<int64_t>();
+  r.stats.held = se.at("states_held").get<int64_t>();
+  r.stats.dropped = se.at("states_dropped").get<int64_t>();
+  r.stats.max_age = se.at("max_age_seen").get<double>();
+  r.stats.sum_age = se.at("mean_age").get<double>() * static_cast<double>(r.stats.heard + r.stats.held);
+  m.sensing = r;
+}
+}  // namespace
+
+RunMetrics metrics_from_json(const std::string& text, const std::string& origin) {
+  try {
+    const json j = json::parse(text);
+    const int schema = j.value("schema", 0);
+    if (schema > kResultsSchema)
+      throw std::runtime_error("results schema " + std::to_string(schema) + " is newer than this build's (" +
+                               std::to_string(kResultsSchema) + ")");
+    RunMetrics m;
+    m.schema = schema;
+    m.scene = j.at("scene").get<std::string>();
+    m.seed = j.at("seed").get<uint64_t>();
+    m.dt = j.at("dt").get<double>();
+    m.steps = j.at("steps").get<int64_t>();
+    m.simulated_time = j.at("simulated_time").get<double>();
+    for (const json& r : j.at("robots")) m.robots.push_back(robot_of(r));
+    for (const auto& [name, g] : j.at("groups").items()) m.groups.push_back(group_of(name, g));
+    const json& o = j.at("overall");
+    m.overall = OverallResult{o.at("r_dev").get<double>(),  o.at("u_avg").get<double>(),
+                              o.at("u_avg_applied").get<double>(), o.at("L_avg").get<double>(),
+                              dist_of(o.at("r_static_min")), dist_of(o.at("r_dynamic_min")),
+                              dist_of(o.at("r_inter_min")),  dist_of(o.at("r_min"))};
+    rest_of(j, m);
+    if (j.contains("sensing")) sensing_of(j["sensing"], m, m.dt);
+    return m;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(origin + ": not a gibbsflock metrics.json: " + e.what());
+  }
+}
+
 std::string Simulation::metrics_json(double wall_seconds) const { return to_json(metrics_->result(*this, wall_seconds)); }
 
 std::string Simulation::scene_geometry_json() const {

@@ -1,24 +1,133 @@
+// One run: the simulation, its sinks (a result folder, the trajectory in
+// memory) and its honest end (complete, failed, interrupted).
 #include "gibbsflock/run.hpp"
 
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
-#include "gibbsflock/metrics.hpp"
-#include "gibbsflock/recorder.hpp"
+#include "gibbsflock/interrupt.hpp"
 #include "gibbsflock/simulator.hpp"
 
 namespace fs = std::filesystem;
+using nlohmann::json;
 
 namespace gibbsflock {
 
 namespace {
 // The files a run writes; --force removes exactly these, nothing else.
-const char* kResultFiles[] = {"config.yaml",   "scene.json",      "trajectory.csv", "trajectory.csv.partial",
-                              "metrics.json",  "status.json",     "FAILED"};
+const char* kResultFiles[] = {"config.yaml",   "scene.json",  "trajectory.csv", "trajectory.csv.partial",
+                              "distances.csv", "distances.csv.partial", "metrics.json", "status.json", "FAILED"};
+
+// At least this many bytes per recorded robot row: trajectory.csv (t, group, id and 12 numbers,
+// most of them 17 significant digits in flight) and distances.csv. A lower bound, so a run that
+// would fit is never refused.
+constexpr uint64_t kMinBytesPerRobotRow = 100 + 30;
+
+std::string reference_csv(const Reference& ref, double dt, double t_end) {
+  std::string csv = "t,px,py,pz,vx,vy,vz\n";
+  for (const auto& [t, s] : ref.tabulate(dt, t_end)) {
+    csv += format_double(t);
+    for (const Vec3* v : {&s.p, &s.v})
+      for (int a = 0; a < 3; ++a) {
+        csv += ',';
+        csv += format_double((*v)[a]);
+      }
+    csv += "\n";
+  }
+  return csv;
+}
+
+std::string gigabytes(uint64_t bytes) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3g GB", static_cast<double>(bytes) / 1e9);
+  return buf;
+}
+
+// The folder sink: what a run writes into its result folder, and how it ends there.
+class ResultFolder {
+ public:
+  ResultFolder(const std::string& dir, bool force, const LoadedScene& scene, const Simulation& sim) : dir_(dir) {
+    prepare_output_dir(dir, force);
+    status(json{{"status", "running"}});
+    try {
+      write_file_atomic(path("config.yaml"), effective_config_yaml(scene));
+      write_file_atomic(path("scene.json"), sim.scene_geometry_json());
+      const double t_end = static_cast<double>(sim.total_steps()) * sim.dt();
+      for (const auto& g : sim.groups())
+        write_file_atomic(path("reference_" + g.name + ".csv"), reference_csv(*g.reference, sim.dt(), t_end));
+      const int64_t every = sim.scene().settings().record_every;
+      trajectory_.emplace(path("trajectory.csv.partial"), every);
+      distances_.emplace(path("distances.csv.partial"), every);
+    } catch (const std::exception& e) {
+      failed(e.what());
+      throw;
+    }
+  }
+  void attach(Simulation& sim) {
+    sim.add_observer(&*trajectory_);
+    sim.add_observer(&*distances_);
+  }
+  void complete(const RunResult& r) {
+    close();
+    for (const char* name : {"trajectory.csv", "distances.csv"}) {
+      std::error_code ec;
+      fs::rename(path(std::string(name) + ".partial"), path(name), ec);
+      if (ec) throw OutputError("cannot finish " + path(name) + ": " + ec.message());
+    }
+    write_file_atomic(path("metrics.json"), r.metrics_json);
+    status(json{{"status", "complete"}, {"success", r.success}});
+  }
+  void failed(const std::string& what) noexcept {
+    try {
+      close();
+    } catch (...) {
+    }
+    try {
+      status(json{{"status", "failed"}, {"error", what}});
+      write_file_atomic(path("FAILED"), what + "\n");
+    } catch (...) {
+    }
+  }
+  void interrupted(int64_t step) {
+    close();
+    status(json{{"status", "interrupted"}, {"step", step}});
+  }
+
+ private:
+  std::string path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+  void status(const json& j) { write_file_atomic(path("status.json"), j.dump(2) + "\n"); }
+  void close() {
+    if (trajectory_) trajectory_->close();
+    if (distances_) distances_->close();
+  }
+  std::string dir_;
+  std::optional<TrajectoryRecorder> trajectory_;
+  std::optional<DistanceRecorder> distances_;
+};
+
+void check_recording_fits(const LoadedScene& scene, const std::string& dir) {
+  const uint64_t need = projected_recording_bytes(scene);
+  fs::path probe = fs::absolute(dir);
+  while (!probe.empty() && !fs::exists(probe)) probe = probe.parent_path();
+  struct statvfs st {};
+  // Nothing to measure (or a pseudo file system such as /proc, with no blocks): the writes will tell.
+  if (probe.empty() || statvfs(probe.c_str(), &st) != 0 || st.f_blocks == 0) return;
+  const uint64_t free_bytes = static_cast<uint64_t>(st.f_bavail) * st.f_frsize;
+  if (need > free_bytes)
+    throw OutputError("the recording of this run needs at least " + gigabytes(need) + " (" + std::to_string(need) +
+                      " bytes: trajectory.csv and distances.csv every output.record_every steps) but " +
+                      probe.string() + " has " + gigabytes(free_bytes) +
+                      " free; shorten time.duration, raise output.record_every or choose another --out");
+}
+
 }  // namespace
 
 void write_file_atomic(const std::string& path, const std::string& text) {
@@ -28,7 +137,7 @@ void write_file_atomic(const std::string& path, const std::string& text) {
     if (!out) throw OutputError("cannot write " + path);
     out << text;
     out.flush();
-    if (!out) throw OutputError("error writing " + path);
+    if (!out) throw OutputError("error writing " + path + " (disk full or file system error)");
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
@@ -64,100 +173,79 @@ void check_output_dir(const std::string& dir, bool force) {
     throw OutputError("result folder " + dir + " already exists; pass --force to replace it");
 }
 
+uint64_t projected_recording_bytes(const LoadedScene& scene) {
+  const Params& s = scene.params;
+  const double steps = std::round(s.get_section("time").get_double("duration") / s.get_section("time").get_double("dt"));
+  const double rows = std::floor(steps / static_cast<double>(s.get_section("output").get_int("record_every"))) + 2;
+  double robots = 0;
+  for (const Params& g : s.get_records("groups")) robots += static_cast<double>(g.get_int("count"));
+  const double bytes = rows * robots * static_cast<double>(kMinBytesPerRobotRow);
+  return bytes >= 1.8e19 ? UINT64_MAX : static_cast<uint64_t>(bytes);
+}
+
 RunResult run_scene(const LoadedScene& scene, const Registry& registry, const RunOptions& options) {
-  using nlohmann::json;
-  // An existing result folder is refused before anything is built; the
-  // simulation (plugins, planners, start checks) is built before the folder is
+  // An existing result folder and a recording that cannot fit are refused before anything is
+  // built; the simulation (plugins, planners, start checks) is built before the folder is
   // touched, so a configuration error leaves no folder behind.
-  check_output_dir(options.out_dir, options.force);
-  std::unique_ptr<Simulation> sim =
-      std::make_unique<Simulation>(scene, registry, SimulationOptions{options.threads, options.transport});
-  prepare_output_dir(options.out_dir, options.force);
-  const fs::path out(options.out_dir);
-  write_file_atomic((out / "status.json").string(), json{{"status", "running"}}.dump() + "\n");
-
-  auto fail = [&](const std::string& what) {
-    try {
-      write_file_atomic((out / "status.json").string(), json{{"status", "failed"}, {"error", what}}.dump(2) + "\n");
-      write_file_atomic((out / "FAILED").string(), what + "\n");
-    } catch (...) {
-    }
-  };
-
-  const int64_t record_every = scene.params.get_section("output").get_int("record_every");
-  const std::string partial = (out / "trajectory.csv.partial").string();
-  std::unique_ptr<TrajectoryWriter> writer_owner;
-  try {
-    write_file_atomic((out / "config.yaml").string(), effective_config_yaml(scene));
-    write_file_atomic((out / "scene.json").string(), sim->scene_geometry_json());
-    for (const auto& g : sim->groups()) {
-      std::string csv = "t,px,py,pz,vx,vy,vz\n";
-      const double t_end = static_cast<double>(sim->total_steps()) * sim->dt();
-      for (const auto& [t, s] : g.reference->tabulate(sim->dt(), t_end)) {
-        csv += format_double(t);
-        for (const Vec3* v : {&s.p, &s.v})
-          for (int a = 0; a < 3; ++a) csv += "," + format_double((*v)[a]);
-        csv += "\n";
-      }
-      write_file_atomic((out / ("reference_" + g.name + ".csv")).string(), csv);
-    }
-    writer_owner = std::make_unique<TrajectoryWriter>(partial);
-  } catch (const std::exception& e) {
-    fail(e.what());
-    throw;
+  const bool to_folder = !options.out_dir.empty();
+  if (to_folder) {
+    check_output_dir(options.out_dir, options.force);
+    check_recording_fits(scene, options.out_dir);
   }
-  TrajectoryWriter& writer = *writer_owner;
-  std::vector<RobotState> before;
+  Simulation sim(scene, registry, SimulationOptions{options.threads, options.transport});
+  std::optional<ResultFolder> folder;
+  if (to_folder) {
+    folder.emplace(options.out_dir, options.force, scene, sim);
+    folder->attach(sim);
+  }
+  RunResult r;
+  r.out_dir = options.out_dir;
+  std::optional<MemoryRecorder> memory;
+  if (options.keep_trajectory) {
+    memory.emplace(r.trajectory, sim.robot_count(), sim.scene().settings().record_every, sim.total_steps());
+    sim.add_observer(&*memory);
+  }
+  for (StepObserver* o : options.observers) sim.add_observer(o);
   auto t0 = std::chrono::steady_clock::now();
   try {
     if (options.transport) {
-      options.transport->start(*sim);
+      options.transport->start(sim);
       t0 = std::chrono::steady_clock::now();  // the wall time of the run, not of waiting for the nodes
     }
-    while (sim->step_index() < sim->total_steps()) {
-      const int64_t k = sim->step_index();
-      const double t = sim->time();
-      before = sim->states();
-      sim->step();
-      if (k % record_every == 0) {
-        for (int i = 0; i < sim->robot_count(); ++i) {
-          const auto& g = sim->groups()[static_cast<size_t>(sim->robot_group()[static_cast<size_t>(i)])];
-          writer.row(t, g.name, i, before[static_cast<size_t>(i)], sim->u_cmd()[static_cast<size_t>(i)],
-                     sim->u_applied()[static_cast<size_t>(i)]);
-        }
-      }
-      if (options.progress) options.progress(sim->step_index(), sim->total_steps());
+    while (sim.step_index() < sim.total_steps()) {
+      sim.step();
+      if (options.progress) options.progress(sim.step_index(), sim.total_steps());
+      if (interrupt_requested()) throw RunInterrupted(sim.step_index());
     }
-    sim->finish();
-    if (options.transport) options.transport->stop(*sim);
-    for (int i = 0; i < sim->robot_count(); ++i) {
-      const auto& g = sim->groups()[static_cast<size_t>(sim->robot_group()[static_cast<size_t>(i)])];
-      writer.row(sim->time(), g.name, i, sim->states()[static_cast<size_t>(i)], Vec3::Zero(), Vec3::Zero());
+    sim.finish();
+    if (options.transport) options.transport->stop(sim);
+  } catch (const RunInterrupted& e) {
+    try {
+      if (options.transport) options.transport->stop(sim);
+    } catch (...) {
     }
-    writer.close();
+    if (folder) folder->interrupted(e.step());
+    throw;
   } catch (const std::exception& e) {
     try {
-      if (options.transport) options.transport->stop(*sim);
+      if (options.transport) options.transport->stop(sim);
     } catch (...) {
     }
-    try {
-      writer.close();
-    } catch (...) {
-    }
-    fail(e.what());
+    if (folder) folder->failed(e.what());
     throw;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::error_code ec;
-  fs::rename(partial, out / "trajectory.csv", ec);
-  if (ec) throw OutputError("cannot finish trajectory.csv: " + ec.message());
-  RunResult r;
-  r.metrics = sim->metrics().result(*sim, wall);
+  r.metrics = sim.metrics().result(sim, wall);
   r.metrics_json = to_json(r.metrics);
   r.success = r.metrics.success;
-  r.out_dir = options.out_dir;
-  write_file_atomic((out / "metrics.json").string(), r.metrics_json);
-  write_file_atomic((out / "status.json").string(), json{{"status", "complete"}, {"success", r.success}}.dump(2) + "\n");
+  if (folder) {
+    try {
+      folder->complete(r);
+    } catch (const std::exception& e) {
+      folder->failed(e.what());
+      throw;
+    }
+  }
   return r;
 }
 

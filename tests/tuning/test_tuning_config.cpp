@@ -218,7 +218,7 @@ TEST(TuningObjective, MetricsOfARealRun) {
   ro.out_dir = gibbsflock::testing::temp_dir("tuning_metrics");
   ro.force = true;
   const RunResult r = run_scene(scene, reg(), ro);
-  const MetricValues m = extract_metrics(r.metrics_json, f);
+  const MetricValues m = extract_metrics(r.metrics, f);
   for (const auto& [name, doc] : metric_catalogue()) EXPECT_TRUE(m.count(name)) << name;
   EXPECT_EQ(m.at("success"), 0.0);
   EXPECT_EQ(m.at("time_to_goal"), 5.0);  // never reached: the duration

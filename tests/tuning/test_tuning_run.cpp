@@ -61,7 +61,7 @@ double objective_of(const fs::path& cmp, const std::string& label, const std::ve
   for (int seed : seeds) {
     const std::string text = read_file((cmp / label / ("seed" + std::to_string(seed)) / "metrics.json").string());
     EXPECT_FALSE(text.empty()) << label << " seed " << seed;
-    runs.push_back(gt::extract_metrics(text, facts));
+    runs.push_back(gt::extract_metrics(gibbsflock::metrics_from_json(text, label), facts));
   }
   return gt::score(objective, runs).objective;
 }

@@ -95,7 +95,7 @@ std::vector<PointResult> SimulationProblem::evaluate(const std::vector<Point>& x
     for (size_t j = 0; j < results.size(); ++j) {
       PointDetail& d = details[own[j].first];
       if (d.seeds.size() < seeds_.size()) d.seeds.resize(seeds_.size());
-      d.seeds[own[j].second] = extract_metrics(results[j].metrics_json, setup_.facts);
+      d.seeds[own[j].second] = extract_metrics(results[j].metrics, setup_.facts);
     }
   };
   if (!jobs.empty()) {
@@ -149,7 +149,7 @@ std::vector<std::vector<MetricValues>> SimulationProblem::run_configs(const std:
   std::vector<std::vector<MetricValues>> out(extra.size());
   size_t j = 0;
   for (size_t c = 0; c < extra.size(); ++c)
-    for (size_t s = 0; s < seeds.size(); ++s) out[c].push_back(extract_metrics(results[j++].metrics_json, setup_.facts));
+    for (size_t s = 0; s < seeds.size(); ++s) out[c].push_back(extract_metrics(results[j++].metrics, setup_.facts));
   return out;
 }
 

@@ -61,23 +61,30 @@ const std::vector<std::pair<std::string, std::string>>& metric_catalogue() {
   return c;
 }
 
-MetricValues extract_metrics(const std::string& metrics_json, const SceneFacts& facts) {
-  const json j = json::parse(metrics_json);
-  auto num = [](const json& v) { return v.is_number() ? v.get<double>() : NAN; };
+MetricValues extract_metrics(const RunMetrics& run, const SceneFacts& facts) {
+  auto num = [](double v) { return std::isfinite(v) ? v : NAN; };
   MetricValues m;
-  const json& o = j.at("overall");
-  for (const char* k : {"r_dev", "u_avg", "u_avg_applied", "L_avg", "r_inter_min", "r_static_min", "r_dynamic_min"})
-    m[k] = num(o.value(k, json()));
+  const OverallResult& o = run.overall;
+  m["r_dev"] = o.r_dev;
+  m["u_avg"] = o.u_avg;
+  m["u_avg_applied"] = o.u_avg_applied;
+  m["L_avg"] = o.L_avg;
+  m["r_inter_min"] = num(o.r_inter_min);
+  m["r_static_min"] = num(o.r_static_min);
+  m["r_dynamic_min"] = num(o.r_dynamic_min);
   m["L_ratio"] = m["L_avg"] / facts.straight_length;
-  const double duration = j.value("simulated_time", facts.duration);
+  const double duration = run.simulated_time;
+  // Groups in name order, as metrics.json lists them (the sum below is order-sensitive).
+  std::vector<const GroupResult*> groups;
+  for (const GroupResult& g : run.groups) groups.push_back(&g);
+  std::sort(groups.begin(), groups.end(), [](const GroupResult* a, const GroupResult* b) { return a->name < b->name; });
   double ttg = 0, goal = 0, nn = 0;
   int nn_count = 0;
-  for (const auto& [name, g] : j.at("groups").items()) {
-    const double t = g["time_to_goal"].is_number() ? g["time_to_goal"].get<double>() : duration;
-    ttg = std::max(ttg, t);
-    goal = std::max(goal, num(g["final_max_robot_goal_distance"]));
-    if (g["steady_nn_distance"].is_number()) {
-      nn += g["steady_nn_distance"].get<double>();
+  for (const GroupResult* g : groups) {
+    ttg = std::max(ttg, g->time_to_goal.value_or(duration));
+    goal = std::max(goal, g->final_max_robot_goal_distance);
+    if (g->steady_nn_distance) {
+      nn += *g->steady_nn_distance;
       ++nn_count;
     }
   }
@@ -85,38 +92,33 @@ MetricValues extract_metrics(const std::string& metrics_json, const SceneFacts& 
   m["time_to_goal_ratio"] = duration > 0 ? ttg / duration : NAN;
   m["goal_distance"] = goal;
   m["steady_nn_distance"] = nn_count ? nn / nn_count : NAN;
-  m["success"] = j.value("success", false) ? 1.0 : 0.0;
-  const json& col = j.at("collisions");
+  m["success"] = run.success ? 1.0 : 0.0;
   double steps = 0, events = 0, depth = 0;
   double margin_min = INFINITY;
-  for (const char* rule : {"inter_robot", "static", "dynamic", "arena"}) {
-    const json& c = col.at(rule);
-    const double e = num(c.value("events", json(0)));
-    m[std::string("events_") + rule] = e;
+  for (const RuleResult& c : run.collisions) {
+    const std::string rule = c.name;
+    const double e = static_cast<double>(c.events);
+    m["events_" + rule] = e;
     events += e;
-    steps += num(c.value("robot_steps", json(0)));
-    if (std::string(rule) == "arena") continue;
-    const double thr = num(c.value("threshold", json()));
-    double d = num(c.value("min_distance", json()));
+    steps += static_cast<double>(c.robot_steps);
+    if (rule == "arena") continue;
+    const double thr = c.threshold.value_or(NAN);
+    double d = c.min_distance;
     if (!std::isfinite(d) || d > facts.sensing_radius) d = facts.sensing_radius;  // nothing seen closer than r_s
     const double margin = d - thr;
-    const std::string key = std::string("margin_") + (std::string(rule) == "inter_robot" ? "inter" : rule);
-    m[key] = margin;
+    m[std::string("margin_") + (rule == "inter_robot" ? "inter" : rule)] = margin;
     margin_min = std::min(margin_min, margin);
     if (thr > 0) depth += std::max(0.0, thr - d) / thr;
   }
   m["margin_min"] = margin_min;
   m["collision_events"] = events;
   m["violation_steps"] = steps;
-  const double robots = j.contains("robots") && j["robots"].is_array() && !j["robots"].empty()
-                            ? static_cast<double>(j["robots"].size())
-                            : std::max(1, facts.robots);
-  const double nsteps = std::max<double>(1.0, num(j.value("steps", json(facts.steps))));
+  const double robots = !run.robots.empty() ? static_cast<double>(run.robots.size()) : std::max(1, facts.robots);
+  const double nsteps = std::max<double>(1.0, static_cast<double>(run.steps));
   m["violation_fraction"] = steps / (robots * nsteps);
   m["violation_depth"] = depth;
-  const json cs = j.value("controller_stats", json::object());
-  m["candidates_per_robot_step"] = num(cs.value("candidates_per_robot_step", json()));
-  m["iterations_per_robot_step"] = num(cs.value("iterations_per_robot_step", json()));
+  m["candidates_per_robot_step"] = run.controller_stats.candidates_per_robot_step;
+  m["iterations_per_robot_step"] = run.controller_stats.iterations_per_robot_step;
   return m;
 }
 

@@ -26,14 +26,16 @@ struct BatchJob {
 };
 
 // Runs every job; results in job order. A job that fails is reported with its
-// folder and the first failure is rethrown after all jobs have finished.
+// folder and the first failure is rethrown after all jobs have finished. On
+// SIGINT/SIGTERM no further job starts, running ones end interrupted, and
+// RunInterrupted is thrown (its step: the number of jobs finished).
 std::vector<RunResult> run_batch(const std::vector<BatchJob>& jobs, const Registry& registry, int parallel, bool force,
                                  const std::function<void(size_t done, size_t total)>& progress);
 
 // The metrics the comparison and sweep tables aggregate (mean, std over seeds).
 const std::vector<std::string>& summary_metrics();
-// Extracts the summary metrics of one metrics.json (null where not measured).
-std::vector<std::pair<std::string, double>> summary_of(const std::string& metrics_json);
+// The summary metrics of one run (NaN where not measured).
+std::vector<std::pair<std::string, double>> summary_of(const RunMetrics& metrics);
 
 struct ComparisonInput {
   std::string scene_name;

@@ -53,6 +53,8 @@ struct OverallResult {
 
 // One safety rule: robot-steps in violation, onsets (events) and the closest approach.
 struct RuleResult {
+  RuleResult() = default;
+  explicit RuleResult(const char* rule) : name(rule) {}
   const char* name = "";
   int64_t robot_steps = 0;
   int64_t events = 0;
@@ -60,6 +62,7 @@ struct RuleResult {
   double min_distance = kNever;
 };
 enum SafetyRule { kInterRobot = 0, kStatic = 1, kDynamic = 2, kArena = 3 };
+inline constexpr std::array<const char*, 4> kSafetyRuleNames = {"inter_robot", "static", "dynamic", "arena"};
 
 struct ControllerStats {
   double candidates_per_robot_step = 0.0, iterations_per_robot_step = 0.0, energy_evaluations_per_robot_step = 0.0;
@@ -93,7 +96,8 @@ struct RunMetrics {
   std::vector<RobotResult> robots;
   std::vector<GroupResult> groups;
   OverallResult overall;
-  std::array<RuleResult, 4> collisions;
+  std::array<RuleResult, 4> collisions{RuleResult{kSafetyRuleNames[0]}, RuleResult{kSafetyRuleNames[1]},
+                                       RuleResult{kSafetyRuleNames[2]}, RuleResult{kSafetyRuleNames[3]}};
   int64_t collision_events = 0;
   bool success = false;
   ControllerStats controller_stats;
@@ -107,6 +111,9 @@ struct RunMetrics {
 
 // metrics.json as text (the one JSON writer of the results).
 std::string to_json(const RunMetrics& m);
+// Reads a metrics.json back (groups in name order, as the file has them). Throws std::runtime_error
+// naming `origin` if the text is not one (or is of a newer schema).
+RunMetrics metrics_from_json(const std::string& text, const std::string& origin);
 
 // Accumulates the metrics over the steps of a run; result() assembles them.
 class MetricsAccumulator : public StepObserver {

@@ -1,38 +1,43 @@
-// One run of a scene into a result folder: config.yaml (effective), scene.json
-// (geometry), reference_<group>.csv, trajectory.csv, metrics.json and
-// status.json. A failed run leaves status.json = failed and no metrics.json.
+// One run of a scene, in memory, with sinks: a result folder (config.yaml
+// (effective), scene.json (geometry), reference_<group>.csv, trajectory.csv,
+// distances.csv, metrics.json, status.json), the trajectory in memory, both or
+// neither. The command line, compare, sweep and tune all call run_scene.
 #pragma once
+#include <atomic>
 #include <functional>
 #include <string>
+#include <vector>
 
+#include "gibbsflock/errors.hpp"
 #include "gibbsflock/metrics.hpp"
+#include "gibbsflock/recorder.hpp"
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/scene.hpp"
 #include "gibbsflock/transport.hpp"
 
 namespace gibbsflock {
 
-// A problem with the output folder (exists, not writable).
-class OutputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 struct RunOptions {
+  // Sink: a result folder (empty: none). An existing non-empty folder is refused unless `force`.
   std::string out_dir;
-  bool force = false;     // replace an existing result folder
+  bool force = false;
+  // Sink: the trajectory in memory (RunResult::trajectory), every output.record_every steps.
+  bool keep_trajectory = false;
   int threads = 1;
   // Where the commands come from (not owned); nullptr: in-process controllers (`run`).
   CommandTransport* transport = nullptr;
   // Called every step with (step, total); for progress display.
   std::function<void(int64_t, int64_t)> progress;
+  // More step observers (not owned), called after the built-in ones.
+  std::vector<StepObserver*> observers;
 };
 
 struct RunResult {
   bool success = false;  // the scene's success rule
   RunMetrics metrics;
   std::string metrics_json;  // metrics.json as written
-  std::string out_dir;
+  std::string out_dir;       // empty without a folder sink
+  Trajectory trajectory;     // empty unless keep_trajectory
 };
 
 // Prepares the folder: refuses an existing non-empty folder without `force`
@@ -40,12 +45,16 @@ struct RunResult {
 void prepare_output_dir(const std::string& dir, bool force);
 // The same refusals without touching anything (called before a run is built).
 void check_output_dir(const std::string& dir, bool force);
+// Bytes a run's folder will need at least (trajectory.csv and distances.csv at the scene's
+// record_every); used to refuse, before it starts, a run whose recording cannot fit.
+uint64_t projected_recording_bytes(const LoadedScene& scene);
 
-// Runs the scene. Throws ConfigError (bad scene), RunError (fault during the
-// run; the folder is marked failed) or OutputError.
+// Runs the scene. Throws ConfigError (bad scene), RunError (fault during the run; the folder is
+// marked failed), OutputError (the folder, a write, free space) or RunInterrupted (SIGINT/SIGTERM;
+// the folder is marked interrupted with the last step and keeps the partial recordings).
 RunResult run_scene(const LoadedScene& scene, const Registry& registry, const RunOptions& options);
 
-// Writes text atomically (temporary file, then rename).
+// Writes text atomically (temporary file, then rename). Throws OutputError.
 void write_file_atomic(const std::string& path, const std::string& text);
 
 }  // namespace gibbsflock

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "gibbsflock/controller.hpp"
+#include "gibbsflock/errors.hpp"
 #include "gibbsflock/obstacle.hpp"
 #include "gibbsflock/plant.hpp"
 #include "gibbsflock/reference.hpp"
@@ -18,12 +19,6 @@
 #include "gibbsflock/scene.hpp"
 
 namespace gibbsflock {
-
-// A fault during a run (a plugin threw, returned NaN/inf, a state became non-finite).
-class RunError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct GroupRuntime {
   std::string name;

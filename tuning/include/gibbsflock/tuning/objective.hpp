@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "gibbsflock/metrics.hpp"
 #include "gibbsflock/params.hpp"
 #include "gibbsflock/scene.hpp"
 
@@ -26,7 +27,7 @@ SceneFacts scene_facts(const LoadedScene& scene);
 using MetricValues = std::map<std::string, double>;
 // Every metric name extract_metrics writes, with a one-line meaning.
 const std::vector<std::pair<std::string, std::string>>& metric_catalogue();
-MetricValues extract_metrics(const std::string& metrics_json, const SceneFacts& facts);
+MetricValues extract_metrics(const RunMetrics& run, const SceneFacts& facts);
 
 enum class Sense { Minimize, Maximize, Target };
 
