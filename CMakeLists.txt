@@ -44,6 +44,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 include(cmake/GibbsflockPlugin.cmake)
+include(cmake/GibbsflockCli.cmake)
 
 add_subdirectory(framework)
 
@@ -71,6 +72,9 @@ endif()
 add_subdirectory(plugins)
 add_subdirectory(tuning)
 add_subdirectory(planners)
+
+# The command line, after every library that brings commands (cmake/GibbsflockCli.cmake).
+add_subdirectory(framework/cli)
 
 # What a run needs: the command line and every plugin (scripts/demo builds this).
 get_property(gibbsflock_all_plugins GLOBAL PROPERTY GIBBSFLOCK_PLUGIN_TARGETS)

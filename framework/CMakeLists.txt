@@ -33,17 +33,12 @@ target_compile_definitions(gibbsflock PRIVATE
   GIBBSFLOCK_VERSION="${PROJECT_VERSION}")
 set_target_properties(gibbsflock PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
-add_executable(gibbsflock_cli cli/main.cpp)
-set_target_properties(gibbsflock_cli PROPERTIES OUTPUT_NAME gibbsflock)
-target_link_libraries(gibbsflock_cli PRIVATE gibbsflock CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
-target_compile_definitions(gibbsflock_cli PRIVATE GIBBSFLOCK_VERSION="${PROJECT_VERSION}"
-  GIBBSFLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  GIBBSFLOCK_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gibbsflock")
+# The command line (framework/cli) is added by the top-level CMakeLists.txt, after the
+# libraries that bring commands.
 
 install(TARGETS gibbsflock EXPORT gibbsflockTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS gibbsflock_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/gibbsflock DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT gibbsflockTargets NAMESPACE gibbsflock:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gibbsflock)
 include(CMakePackageConfigHelpers)

@@ -22,8 +22,11 @@ target_compile_definitions(gibbsflock_tuning PRIVATE
   GIBBSFLOCK_TUNING_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   GIBBSFLOCK_TUNING_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gibbsflock/tuning")
 
-# The CLI's `tune` command and `compare --tuned` (the target is defined in framework/).
-target_link_libraries(gibbsflock_cli PRIVATE gibbsflock_tuning)
+# The command line's `tune` and `compare --tuned` (src/tune_command.cpp), linked into
+# gibbsflock by framework/cli.
+add_library(gibbsflock_tuning_cli STATIC src/tune_command.cpp)
+target_link_libraries(gibbsflock_tuning_cli PRIVATE gibbsflock_tuning gibbsflock_cli_support)
+gibbsflock_cli_commands(TARGET gibbsflock_tuning_cli FUNCTION gibbsflock::tuning::register_cli_commands)
 
 install(DIRECTORY spaces objectives DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/tuning)
 install(PROGRAMS plot_convergence.py DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/tuning)

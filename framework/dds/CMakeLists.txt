@@ -1,6 +1,6 @@
 # The distributed mode over Eclipse Cyclone DDS (docs/distributed.md): the
 # messages (IDL compiled by idlc into C), the simulator's transport, the robot
-# node and the launcher, linked into the gibbsflock command line.
+# node and the launcher, and their commands of the gibbsflock command line.
 idlc_generate(TARGET gibbsflock_dds_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/gibbsflock_msgs.idl
   WARNINGS no-implicit-extensibility)
 # The generated code is C: compiled in a C library of its own; C++ includes only its header.
@@ -19,7 +19,9 @@ target_compile_definitions(gibbsflock_dds PRIVATE
   GIBBSFLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GIBBSFLOCK_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gibbsflock")
 
-target_link_libraries(gibbsflock_cli PRIVATE gibbsflock_dds)
-target_compile_definitions(gibbsflock_cli PRIVATE GIBBSFLOCK_HAVE_DDS=1)
+# The command line's sim, node and launch (src/cli.cpp), linked into gibbsflock by framework/cli.
+add_library(gibbsflock_dds_cli STATIC src/cli.cpp)
+target_link_libraries(gibbsflock_dds_cli PRIVATE gibbsflock_dds gibbsflock_cli_support)
+gibbsflock_cli_commands(TARGET gibbsflock_dds_cli FUNCTION gibbsflock::dds::register_cli_commands)
 
 install(FILES loopback.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/dds)

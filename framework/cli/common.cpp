@@ -1,0 +1,186 @@
+// What the subcommands share (gibbsflock/cli/common.hpp).
+#include "gibbsflock/cli/common.hpp"
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "gibbsflock/batch.hpp"
+#include "gibbsflock/config.hpp"
+#include "gibbsflock/registry.hpp"
+#include "gibbsflock/run.hpp"
+#include "gibbsflock/simulator.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gibbsflock::cli {
+
+void add_scene_args(CLI::App* cmd, SceneArgs& a, bool required) {
+  auto* opt = cmd->add_option("scene", a.file, "scene YAML file");
+  if (required) opt->required();
+  cmd->add_option("--controller", a.controller, "controller preset for every group (e.g. grf_heuristic)");
+  cmd->add_option("--set", a.sets, "override PATH=VALUE (e.g. groups.*.controller.sampler.k_u=0.3); repeatable")
+      ->take_all();
+  // Read as text: CLI11 would clamp a number above int64's range instead of refusing it.
+  cmd->add_option_function<std::string>(
+         "--seed",
+         [&a](const std::string& text) {
+           std::vector<uint64_t> one;
+           try {
+             one = parse_seeds(text);
+           } catch (const ConfigError& e) {
+             throw CLI::ValidationError("--seed", e.bare_message());
+           }
+           if (one.size() != 1 || text.find_first_not_of("0123456789") != std::string::npos)
+             throw CLI::ValidationError("--seed", "expected one seed, a whole number from 0 to " +
+                                                      std::to_string(std::numeric_limits<int64_t>::max()));
+           a.seed = static_cast<int64_t>(one[0]);
+         },
+         "seed (overrides the scene's)")
+      ->type_name("SEED");
+}
+
+SceneOptions scene_options(const SceneArgs& a) {
+  SceneOptions o;
+  o.controller = a.controller;
+  for (const auto& s : a.sets) o.overrides.push_back(parse_override(s));
+  if (a.seed >= 0) o.seed = static_cast<uint64_t>(a.seed);
+  return o;
+}
+
+Registry make_registry(const std::vector<std::string>& plugin_paths) {
+  for (const auto& d : plugin_paths)
+    if (!fs::is_directory(d)) throw ConfigError(SourceLoc{"--plugin-path " + d, 0, 0}, "", "no such folder");
+  Registry r;
+  r.load_directories(Registry::default_search_path(plugin_paths));
+  return r;
+}
+
+int default_threads() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+std::string fmt(const nlohmann::json& v, int prec) {
+  if (v.is_null()) return "-";
+  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_number_integer()) return std::to_string(v.get<int64_t>());
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, v.get<double>());
+  return buf;
+}
+
+void print_summary(const std::string& metrics, const std::string& out) {
+  const auto j = nlohmann::json::parse(metrics);
+  std::cout << "result: " << out << "\n";
+  std::cout << "success: " << fmt(j["success"]) << "   collision events: inter-robot "
+            << fmt(j["collisions"]["inter_robot"]["events"]) << ", static " << fmt(j["collisions"]["static"]["events"])
+            << ", dynamic " << fmt(j["collisions"]["dynamic"]["events"]) << ", arena "
+            << fmt(j["collisions"]["arena"]["events"]) << "\n";
+  const auto& o = j["overall"];
+  std::cout << "r_dev " << fmt(o["r_dev"]) << " m   u_avg " << fmt(o["u_avg"]) << " m/s^2   L_avg " << fmt(o["L_avg"], 2)
+            << " m   r_static_min " << fmt(o["r_static_min"]) << " m   r_dynamic_min " << fmt(o["r_dynamic_min"])
+            << " m   r_inter_min " << fmt(o["r_inter_min"]) << " m\n";
+  std::cout << "t_cal_avg " << fmt(j["timing"]["t_cal_avg"], 6) << " s/step   real-time factor "
+            << fmt(j["timing"]["real_time_factor"], 1) << "   candidates/robot-step "
+            << fmt(j["controller_stats"]["candidates_per_robot_step"], 1) << "   iterations/robot-step "
+            << fmt(j["controller_stats"]["iterations_per_robot_step"], 2) << "\n";
+}
+
+std::function<void(int64_t, int64_t)> progress_printer(bool quiet) {
+  if (quiet) return {};
+  const bool tty = isatty(STDERR_FILENO);
+  auto last = std::make_shared<int>(-1);
+  return [tty, last](int64_t k, int64_t n) {
+    const int pct = static_cast<int>(100 * k / std::max<int64_t>(1, n));
+    if (tty) {
+      if (pct == *last && k != n) return;
+      *last = pct;
+      const int width = 40, fill = pct * width / 100;
+      std::cerr << "\r[" << std::string(static_cast<size_t>(fill), '#') << std::string(static_cast<size_t>(width - fill), ' ')
+                << "] " << pct << "% step " << k << "/" << n << (k == n ? "\n" : "") << std::flush;
+    } else if (pct / 10 != *last / 10 || k == n) {
+      *last = pct;
+      std::cerr << "progress: " << pct << "% (step " << k << "/" << n << ")\n";
+    }
+  };
+}
+
+std::function<void(size_t, size_t)> batch_progress(bool quiet) {
+  if (quiet) return {};
+  return [](size_t d, size_t n) { std::cerr << "runs: " << d << "/" << n << " done\n"; };
+}
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string part;
+  while (std::getline(ss, part, ','))
+    if (!part.empty()) out.push_back(part);
+  return out;
+}
+
+std::string default_out(const SceneArgs& a, const LoadedScene& scene, const std::string& suffix) {
+  return "results/" + scene.params.get_string("name") + (a.controller.empty() ? "" : "-" + a.controller) + "-seed" +
+         std::to_string(scene.params.get_int("seed")) + suffix;
+}
+
+namespace {
+
+// The figure script: beside the sources, or in the installed share folder.
+std::string figure_script() {
+  for (const std::string& p : {std::string(GIBBSFLOCK_SOURCE_DIR) + "/scripts/figures.py",
+                               std::string(GIBBSFLOCK_SHARE_DIR) + "/scripts/figures.py"})
+    if (fs::exists(p)) return p;
+  return "";
+}
+
+}  // namespace
+
+int make_figures(const std::string& dir) {
+  const std::string script = figure_script();
+  if (script.empty()) {
+    std::cerr << "error: scripts/figures.py not found; no figures written (use --no-figures to skip)\n";
+    return kFigures;
+  }
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir + "'";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    std::cerr << "error: the figure script failed (" << cmd << "); the metrics are complete, the figures are not\n";
+    return kFigures;
+  }
+  std::cout << "figures: " << dir << "/fig_*.png\n";
+  return kOk;
+}
+
+int report(const std::exception& e, int code) {
+  std::cerr << "error: " << e.what() << "\n";
+  return code;
+}
+
+int run_guarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const ConfigError& e) {
+    return report(e, kBadInput);
+  } catch (const PluginLoadError& e) {
+    return report(e, kPluginLoad);
+  } catch (const OutputError& e) {
+    return report(e, kOutput);
+  } catch (const RunError& e) {
+    return report(e, kRunFault);
+  } catch (const RunErrorInBatch& e) {
+    return report(e, kRunFault);
+  } catch (const std::exception& e) {
+    return report(e, kRunFault);
+  }
+}
+
+}  // namespace gibbsflock::cli
