@@ -1,12 +1,15 @@
 // What the subcommands share (gibbsflock/cli/common.hpp).
 #include "gibbsflock/cli/common.hpp"
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -20,6 +23,8 @@
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/run.hpp"
 #include "gibbsflock/simulator.hpp"
+
+extern char** environ;
 
 namespace fs = std::filesystem;
 
@@ -142,6 +147,37 @@ std::string figure_script() {
   return "";
 }
 
+// Runs argv[0] with these arguments and waits, as std::system would (SIGINT and SIGQUIT go to the
+// child only); true when it ran and exited with 0.
+bool run_program(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  struct sigaction ignore = {}, old_int = {}, old_quit = {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGINT, &ignore, &old_int);
+  sigaction(SIGQUIT, &ignore, &old_quit);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t defaults;
+  sigemptyset(&defaults);
+  if (old_int.sa_handler != SIG_IGN) sigaddset(&defaults, SIGINT);
+  if (old_quit.sa_handler != SIG_IGN) sigaddset(&defaults, SIGQUIT);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF);
+  pid_t pid = -1;
+  int status = -1;
+  const bool started = posix_spawn(&pid, argv[0], nullptr, &attr, argv.data(), environ) == 0;
+  posix_spawnattr_destroy(&attr);
+  if (started)
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGQUIT, &old_quit, nullptr);
+  return started && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 }  // namespace
 
 int make_figures(const std::string& dir) {
@@ -150,10 +186,10 @@ int make_figures(const std::string& dir) {
     std::cerr << "error: scripts/figures.py not found; no figures written (use --no-figures to skip)\n";
     return kFigures;
   }
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir + "'";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    std::cerr << "error: the figure script failed (" << cmd << "); the metrics are complete, the figures are not\n";
+  const std::string python = "/usr/bin/python3";
+  if (!run_program({python, script, dir})) {
+    std::cerr << "error: the figure script failed (" << python << " '" << script << "' '" << dir
+              << "'); the metrics are complete, the figures are not\n";
     return kFigures;
   }
   std::cout << "figures: " << dir << "/fig_*.png\n";
