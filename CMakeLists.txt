@@ -70,7 +70,28 @@ else()
   message(STATUS "gibbsflock: distributed mode off (Cyclone DDS not found or GIBBSFLOCK_DDS=OFF)")
 endif()
 add_subdirectory(plugins)
-add_subdirectory(tuning)
+
+# Offline gain tuning (tuning/, `gibbsflock tune`): on when NLopt (libnlopt-dev)
+# and Ceres (libceres-dev) are found.
+find_package(NLopt 2.7 QUIET)
+find_package(Ceres 2.1 QUIET)
+if(NLopt_FOUND AND Ceres_FOUND)
+  set(gibbsflock_tuning_default ON)
+else()
+  set(gibbsflock_tuning_default OFF)
+endif()
+option(GIBBSFLOCK_TUNING "Build offline gain tuning over NLopt and Ceres (gibbsflock tune, compare --tuned)"
+  ${gibbsflock_tuning_default})
+if(GIBBSFLOCK_TUNING)
+  if(NOT NLopt_FOUND OR NOT Ceres_FOUND)
+    message(FATAL_ERROR "GIBBSFLOCK_TUNING=ON needs NLopt >= 2.7 and Ceres >= 2.1: apt-get install libnlopt-dev libceres-dev")
+  endif()
+  add_subdirectory(tuning)
+  message(STATUS "gibbsflock: tuning over NLopt ${NLopt_VERSION} and Ceres ${Ceres_VERSION}")
+else()
+  message(STATUS "gibbsflock: tuning off (NLopt or Ceres not found, or GIBBSFLOCK_TUNING=OFF): no `gibbsflock tune`; "
+    "apt-get install libnlopt-dev libceres-dev and configure with -DGIBBSFLOCK_TUNING=ON")
+endif()
 add_subdirectory(planners)
 
 # The command line, after every library that brings commands (cmake/GibbsflockCli.cmake).

@@ -22,9 +22,12 @@ endif()
 
 get_property(all_plugins GLOBAL PROPERTY GIBBSFLOCK_PLUGIN_TARGETS)
 file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-# The distributed tests (tests/distributed) need the DDS build.
+# The distributed tests (tests/distributed) need the DDS build, the tuning tests (tests/tuning) the tuning build.
 if(NOT GIBBSFLOCK_DDS)
   list(FILTER test_sources EXCLUDE REGEX "/distributed/")
+endif()
+if(NOT GIBBSFLOCK_TUNING)
+  list(FILTER test_sources EXCLUDE REGEX "/tuning/")
 endif()
 foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)
@@ -65,7 +68,7 @@ add_test(NAME bad_input_catalogue
 set_tests_properties(bad_input_catalogue PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 
 # The tuning library's tests (tests/tuning/test_*.cpp) link it.
-if(TARGET gibbsflock_tuning)
+if(GIBBSFLOCK_TUNING)
   file(GLOB tuning_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tuning/test_*.cpp)
   foreach(src ${tuning_test_sources})
     get_filename_component(name ${src} NAME_WE)

@@ -1,7 +1,6 @@
 # Offline gain tuning: search spaces over declared plugin parameters, objectives
 # over the run metrics, NLopt and Ceres backends, and the `gibbsflock tune` command.
-find_package(NLopt 2.7 REQUIRED)
-find_package(Ceres 2.1 REQUIRED)
+# Added by the top-level CMakeLists.txt when GIBBSFLOCK_TUNING is on (it finds NLopt and Ceres).
 
 add_library(gibbsflock_tuning STATIC
   src/space.cpp
