@@ -61,6 +61,15 @@ set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT ${gibbsflock_test_tim
 add_test(NAME figures COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/test_figures.sh $<TARGET_FILE:gibbsflock_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(figures PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 
+# A build without tuning or without DDS: the missing commands say so (exit 2).
+foreach(part tuning dds)
+  string(TOUPPER ${part} option)
+  if(NOT GIBBSFLOCK_${option})
+    add_test(NAME cli_without_${part}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/absent_commands.sh $<TARGET_FILE:gibbsflock_cli> ${PROJECT_SOURCE_DIR} ${part})
+  endif()
+endforeach()
+
 # The bad-input catalogue (tests/bad_inputs/*.yaml).
 add_test(NAME bad_input_catalogue
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/run_catalogue.py $<TARGET_FILE:gibbsflock_cli>
