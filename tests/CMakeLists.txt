@@ -22,9 +22,12 @@ endif()
 
 get_property(all_plugins GLOBAL PROPERTY GIBBSFLOCK_PLUGIN_TARGETS)
 file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-# The distributed tests (tests/distributed) need the DDS build.
+# The distributed tests (tests/distributed) need the DDS build, the tuning tests (tests/tuning) the tuning build.
 if(NOT GIBBSFLOCK_DDS)
   list(FILTER test_sources EXCLUDE REGEX "/distributed/")
+endif()
+if(NOT GIBBSFLOCK_TUNING)
+  list(FILTER test_sources EXCLUDE REGEX "/tuning/")
 endif()
 foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)
@@ -58,6 +61,15 @@ set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT ${gibbsflock_test_tim
 add_test(NAME figures COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/test_figures.sh $<TARGET_FILE:gibbsflock_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(figures PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 
+# A build without tuning or without DDS: the missing commands say so (exit 2).
+foreach(part tuning dds)
+  string(TOUPPER ${part} option)
+  if(NOT GIBBSFLOCK_${option})
+    add_test(NAME cli_without_${part}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/absent_commands.sh $<TARGET_FILE:gibbsflock_cli> ${PROJECT_SOURCE_DIR} ${part})
+  endif()
+endforeach()
+
 # The bad-input catalogue (tests/bad_inputs/*.yaml).
 add_test(NAME bad_input_catalogue
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/run_catalogue.py $<TARGET_FILE:gibbsflock_cli>
@@ -65,7 +77,7 @@ add_test(NAME bad_input_catalogue
 set_tests_properties(bad_input_catalogue PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 
 # The tuning library's tests (tests/tuning/test_*.cpp) link it.
-if(TARGET gibbsflock_tuning)
+if(GIBBSFLOCK_TUNING)
   file(GLOB tuning_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tuning/test_*.cpp)
   foreach(src ${tuning_test_sources})
     get_filename_component(name ${src} NAME_WE)
