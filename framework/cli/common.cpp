@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
+#include <cmath>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -82,21 +83,26 @@ std::string fmt(const nlohmann::json& v, int prec) {
   return buf;
 }
 
-void print_summary(const std::string& metrics, const std::string& out) {
-  const auto j = nlohmann::json::parse(metrics);
+std::string fixed(double v, int prec) {
+  if (!std::isfinite(v)) return "-";  // a distance never observed
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, v);
+  return buf;
+}
+
+void print_summary(const RunMetrics& m, const std::string& out) {
+  const auto events = [&](SafetyRule r) { return std::to_string(m.collisions[static_cast<size_t>(r)].events); };
   std::cout << "result: " << out << "\n";
-  std::cout << "success: " << fmt(j["success"]) << "   collision events: inter-robot "
-            << fmt(j["collisions"]["inter_robot"]["events"]) << ", static " << fmt(j["collisions"]["static"]["events"])
-            << ", dynamic " << fmt(j["collisions"]["dynamic"]["events"]) << ", arena "
-            << fmt(j["collisions"]["arena"]["events"]) << "\n";
-  const auto& o = j["overall"];
-  std::cout << "r_dev " << fmt(o["r_dev"]) << " m   u_avg " << fmt(o["u_avg"]) << " m/s^2   L_avg " << fmt(o["L_avg"], 2)
-            << " m   r_static_min " << fmt(o["r_static_min"]) << " m   r_dynamic_min " << fmt(o["r_dynamic_min"])
-            << " m   r_inter_min " << fmt(o["r_inter_min"]) << " m\n";
-  std::cout << "t_cal_avg " << fmt(j["timing"]["t_cal_avg"], 6) << " s/step   real-time factor "
-            << fmt(j["timing"]["real_time_factor"], 1) << "   candidates/robot-step "
-            << fmt(j["controller_stats"]["candidates_per_robot_step"], 1) << "   iterations/robot-step "
-            << fmt(j["controller_stats"]["iterations_per_robot_step"], 2) << "\n";
+  std::cout << "success: " << (m.success ? "yes" : "no") << "   collision events: inter-robot " << events(kInterRobot)
+            << ", static " << events(kStatic) << ", dynamic " << events(kDynamic) << ", arena " << events(kArena) << "\n";
+  const OverallResult& o = m.overall;
+  std::cout << "r_dev " << fixed(o.r_dev) << " m   u_avg " << fixed(o.u_avg) << " m/s^2   L_avg " << fixed(o.L_avg, 2)
+            << " m   r_static_min " << fixed(o.r_static_min) << " m   r_dynamic_min " << fixed(o.r_dynamic_min)
+            << " m   r_inter_min " << fixed(o.r_inter_min) << " m\n";
+  std::cout << "t_cal_avg " << fixed(m.timing.t_cal_avg, 6) << " s/step   real-time factor "
+            << fixed(m.timing.real_time_factor, 1) << "   candidates/robot-step "
+            << fixed(m.controller_stats.candidates_per_robot_step, 1) << "   iterations/robot-step "
+            << fixed(m.controller_stats.iterations_per_robot_step, 2) << "\n";
 }
 
 std::function<void(int64_t, int64_t)> progress_printer(bool quiet) {
@@ -206,6 +212,8 @@ int run_guarded(const std::function<int()>& body) {
     return body();
   } catch (const ConfigError& e) {
     return report(e, kBadInput);
+  } catch (const RunInterrupted& e) {
+    return report(e, kInterrupted);
   } catch (const PluginLoadError& e) {
     return report(e, kPluginLoad);
   } catch (const OutputError& e) {

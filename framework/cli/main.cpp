@@ -5,13 +5,15 @@
 //
 // Exit codes: 0 done; 2 invalid input (scene, preset, option); 3 a plugin
 // library could not be loaded; 4 a fault during the run (the result folder is
-// marked failed); 5 the output folder cannot be used; 6 the figures could not be made.
+// marked failed); 5 the output cannot be written (folder, disk full, free space); 6 the figures
+// could not be made; 130 interrupted by SIGINT/SIGTERM (the folder says where).
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <utility>
 
 #include "commands.hpp"
 #include "gibbsflock/cli/common.hpp"
+#include "gibbsflock/interrupt.hpp"
 #include "gibbsflock/registry.hpp"
 
 using namespace gibbsflock;
@@ -33,7 +35,7 @@ int main(int argc, char** argv) {
   app.add_option("--plugin-path", plugin_paths, "extra plugin folder, searched first; repeatable");
   app.footer(
       "Exit codes: 0 done, 2 invalid input, 3 plugin library not loadable, 4 fault during the run, 5 output folder "
-      "unusable, 6 figures could not be made (the metrics are complete).");
+      "unusable or full, 6 figures could not be made (the metrics are complete), 130 interrupted (SIGINT/SIGTERM).");
 
   cli::CommandList commands;
   cli::register_host_commands(commands);
@@ -62,6 +64,7 @@ int main(int argc, char** argv) {
   }
 
   cli::Context ctx{registry, plugin_paths, argc, argv, commands};
+  install_interrupt_handlers();
   return cli::run_guarded([&] {
     for (const auto& [lib, why] : registry.load_failures()) std::cerr << "warning: " << why << "\n";
     for (const auto& [sub, action] : actions)

@@ -68,7 +68,7 @@ int run_one(const RunArgs& a, Registry& registry) {
   opts.threads = a.threads;
   opts.progress = progress_printer(a.quiet);
   const RunResult r = run_scene(scene, registry, opts);
-  print_summary(r.metrics_json, r.out_dir);
+  print_summary(r.metrics, r.out_dir);
   return a.figures ? make_figures(r.out_dir) : kOk;
 }
 

@@ -24,7 +24,11 @@ namespace gibbsflock {
 namespace {
 // The files a run writes; --force removes exactly these, nothing else.
 const char* kResultFiles[] = {"config.yaml",   "scene.json",  "trajectory.csv", "trajectory.csv.partial",
-                              "distances.csv", "distances.csv.partial", "metrics.json", "status.json", "FAILED"};
+                              "distances.csv", "distances.csv.partial", "metrics.json", "status.json", "FAILED",
+                              ".space_for_status"};
+// Room kept free while a run records, so that its end (status.json, FAILED) can be written on a
+// full disk: released just before.
+constexpr size_t kStatusReserve = 64 * 1024;
 
 // At least this many bytes per recorded robot row: trajectory.csv (t, group, id and 12 numbers,
 // most of them 17 significant digits in flight) and distances.csv. A lower bound, so a run that
@@ -57,6 +61,7 @@ class ResultFolder {
   ResultFolder(const std::string& dir, bool force, const LoadedScene& scene, const Simulation& sim) : dir_(dir) {
     prepare_output_dir(dir, force);
     status(json{{"status", "running"}});
+    write_file_atomic(path(".space_for_status"), std::string(kStatusReserve, '\0'));
     try {
       write_file_atomic(path("config.yaml"), effective_config_yaml(scene));
       write_file_atomic(path("scene.json"), sim.scene_geometry_json());
@@ -77,6 +82,7 @@ class ResultFolder {
   }
   void complete(const RunResult& r) {
     close();
+    release();
     for (const char* name : {"trajectory.csv", "distances.csv"}) {
       std::error_code ec;
       fs::rename(path(std::string(name) + ".partial"), path(name), ec);
@@ -90,6 +96,7 @@ class ResultFolder {
       close();
     } catch (...) {
     }
+    release();
     try {
       status(json{{"status", "failed"}, {"error", what}});
       write_file_atomic(path("FAILED"), what + "\n");
@@ -98,12 +105,17 @@ class ResultFolder {
   }
   void interrupted(int64_t step) {
     close();
+    release();
     status(json{{"status", "interrupted"}, {"step", step}});
   }
 
  private:
   std::string path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
   void status(const json& j) { write_file_atomic(path("status.json"), j.dump(2) + "\n"); }
+  void release() noexcept {
+    std::error_code ec;
+    fs::remove(path(".space_for_status"), ec);
+  }
   void close() {
     if (trajectory_) trajectory_->close();
     if (distances_) distances_->close();

@@ -79,10 +79,10 @@ std::vector<GroupRuntime> group_list(const LoadedScene& scene) {
   return out;
 }
 
-void print_transport(const std::string& metrics) {
-  const auto j = nlohmann::json::parse(metrics);
-  if (!j.contains("transport")) return;
-  const auto& t = j["transport"];
+// The transport's own statistics (CommandTransport::stats_json, a JSON object).
+void print_transport(const std::string& stats) {
+  if (stats.empty()) return;
+  const auto t = nlohmann::json::parse(stats);
   std::cout << "transport: " << t.value("name", std::string("?")) << " " << t.value("mode", std::string("")) << ", "
             << fmt(t["wall_seconds"], 2) << " s wall, states published " << fmt(t["state_publish_rate_hz"], 0)
             << "/s, commands received " << fmt(t["command_rate_hz"], 0) << "/s, each node heard "
@@ -142,7 +142,7 @@ int run_inproc(const LoadedScene& scene, const Registry& registry, const std::st
   opts.threads = cli::default_threads();
   opts.progress = cli::progress_printer(a.quiet);
   const RunResult r = run_scene(scene, registry, opts);
-  cli::print_summary(r.metrics_json, r.out_dir);
+  cli::print_summary(r.metrics, r.out_dir);
   return cli::kOk;
 }
 
@@ -234,8 +234,8 @@ int run_sim_dds(const LoadedScene& scene, const Registry& registry, const SimOpt
   opts.transport = transport.get();
   opts.progress = cli::progress_printer(a.quiet);
   const RunResult r = run_scene(scene, registry, opts);
-  cli::print_summary(r.metrics_json, r.out_dir);
-  print_transport(r.metrics_json);
+  cli::print_summary(r.metrics, r.out_dir);
+  print_transport(r.metrics.transport_json);
   return cli::kOk;
 }
 

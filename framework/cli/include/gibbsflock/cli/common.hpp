@@ -9,6 +9,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "gibbsflock/metrics.hpp"
 #include "gibbsflock/scene.hpp"
 
 namespace CLI {
@@ -24,7 +25,7 @@ namespace gibbsflock::cli {
 // 0 done; 2 invalid input (scene, preset, option); 3 a plugin library could not be loaded;
 // 4 a fault during the run (the result folder is marked failed); 5 the output folder cannot
 // be used; 6 the figures could not be made (the metrics are complete).
-enum Exit { kOk = 0, kBadInput = 2, kPluginLoad = 3, kRunFault = 4, kOutput = 5, kFigures = 6 };
+enum Exit { kOk = 0, kBadInput = 2, kPluginLoad = 3, kRunFault = 4, kOutput = 5, kFigures = 6, kInterrupted = 130 };
 
 // SCENE [--controller PRESET] [--set PATH=VALUE]... [--seed N]
 struct SceneArgs {
@@ -45,7 +46,9 @@ int default_threads();  // every core
 std::string fmt(const nlohmann::json& v, int prec = 4);
 
 // The lines `run` prints about a finished run.
-void print_summary(const std::string& metrics, const std::string& out);
+// A number with `prec` decimals, or "-" when it is not finite (a distance never observed).
+std::string fixed(double v, int prec = 4);
+void print_summary(const RunMetrics& metrics, const std::string& out);
 
 // Progress of one run (a bar on a terminal, a line every 10 % otherwise), and of a batch.
 std::function<void(int64_t, int64_t)> progress_printer(bool quiet);
