@@ -10,6 +10,8 @@ add_library(gibbsflock_tuning STATIC
   src/ceres_backend.cpp
   src/evaluator.cpp
   src/tune.cpp
+  src/tuned_preset.cpp
+  src/tuned_compare.cpp
   src/report.cpp
 )
 target_include_directories(gibbsflock_tuning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

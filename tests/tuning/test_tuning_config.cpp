@@ -122,15 +122,20 @@ TEST(TuningSpace, ErrorsNameTheLine) {
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.energies.inter_robot.k_a, lower: 1}\n"), 2,
                  "no `upper:` given and the declared bounds (0, inf) of 'k_a' have no finite upper end");
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.sampler.k_u, scale: logarithmic}\n"), 2,
-                 "scale must be `linear` or `log`");
+                 "expected one of linear, log, found 'logarithmic'");
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.energies.inter_robot.k_t}\n  - {path: groups.*.controller.energies.inter_robot.k_t}\n"),
                  3, "listed twice");
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.c1_alpha, lower: 0.1, upper: 10}\n"), 2,
                  "no parameter 'c1_alpha' in controller 'grf_predictive'");
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.c1_alpha, lower: 0}\n", "olfati_saber"), 2, "no finite upper end");
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.energies.inter_robot.k_a, lower: abc, upper: 2}\n"), 2,
-                 "expected a finite number");
-  EXPECT_MESSAGE(space_error("preset: grf_heuristic\n"), 1, "needs `parameters:`");
+                 "expected a number, found 'abc'");
+  EXPECT_MESSAGE(space_error("preset: grf_heuristic\n"), 1, "missing required key 'parameters'");
+  // The file's format is declared (ParamSpec) and validated by the host: unknown keys anywhere, with the YAML path.
+  EXPECT_MESSAGE(space_error("preset: grf_heuristic\nparameter:\n  - {path: groups.*.controller.sampler.k_u}\n"), 2,
+                 "parameter: unknown key 'parameter'; did you mean 'parameters'?");
+  EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.sampler.k_u}\n  - {path: \"\"}\n"), 3,
+                 "parameters[1].path: empty `path:`");
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.green.controller.energies.inter_robot.k_t}\n"), 2, "no element named 'green'");
   // Different paths to the same value: the later entry would override the earlier one.
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.energies.inter_robot.k_t}\n"
@@ -154,9 +159,13 @@ TEST(TuningObjective, ErrorsNameTheLine) {
   EXPECT_MESSAGE(objective_error("terms:\n  - {metric: r_dev, sense: lower, good: 0, bad: 1}\n"), 2, "expected one of");
   EXPECT_MESSAGE(objective_error("mode: multiply\nterms:\n  - {metric: r_dev, good: 0, bad: 1}\n"), 1, "expected one of");
   EXPECT_MESSAGE(objective_error("terms: []\n"), 1, "non-empty list");
-  EXPECT_MESSAGE(objective_error("floor: 1.5\nterms:\n  - {metric: r_dev, good: 0, bad: 1}\n"), 1, "floor must be in [0, 1)");
+  EXPECT_MESSAGE(objective_error("floor: 1.5\nterms:\n  - {metric: r_dev, good: 0, bad: 1}\n"), 1, "value 1.5 is out of bounds [0, 1)");
   EXPECT_MESSAGE(objective_error("terms:\n  - {metric: r_dev, good: 0, bad: 1, weigth: 2}\n"), 2, "did you mean 'weight'");
   EXPECT_MESSAGE(objective_error("terms:\n  - {metric: r_dev, good: 0, bad: 1}\nceres: {loss: l2}\n"), 3, "expected one of");
+  EXPECT_MESSAGE(objective_error("terms:\n  - {metric: r_dev, good: 0, bad: 1}\nsafety:\n  margn: 0.1\n"), 4,
+                 "safety.margn: unknown key 'margn'; did you mean 'margin'?");
+  EXPECT_MESSAGE(objective_error("terms:\n  - {metric: r_dev, good: 0, bad: 1, weight: -1}\n"), 2,
+                 "terms[0].weight: value -1 is out of bounds [0, inf)");
 }
 
 TEST(TuningObjective, AnyCollisionIsWorseThanEveryCollisionFreeCandidate) {

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "gibbsflock/config.hpp"
+#include "gibbsflock/registry.hpp"
 
 namespace gibbsflock::tuning {
 
@@ -130,128 +132,96 @@ double Term::badness(double m) const {
 
 namespace {
 
-bool parse_number(const ConfigNode& n, double& out) {
-  if (!n.is_scalar() || n.scalar.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(n.scalar.c_str(), &end);
-  return end && *end == '\0' && std::isfinite(out);
+std::vector<std::string> metric_names() {
+  std::vector<std::string> names;
+  for (const auto& [n, doc] : metric_catalogue()) names.push_back(n);
+  return names;
 }
 
-void check_keys(const ConfigNode& n, const std::vector<std::string>& allowed, const std::string& path) {
-  for (size_t k = 0; k < n.entries.size(); ++k) {
-    const std::string& key = n.entries[k].first;
-    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-    std::string msg = "unknown key '" + key + "'";
-    const std::string hint = nearest_name(key, allowed);
-    if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
-    msg += " (allowed:";
-    for (const auto& a : allowed) msg += " " + a;
-    msg += ")";
-    throw ConfigError(n.key_locs[k], path, msg);
+// The objective file's format, validated by the host like a scene section (unknown keys,
+// types, choices and bounds: file, line, YAML path and the expected form).
+const std::vector<ParamSpec>& objective_schema() {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const Objective d;
+  static const std::vector<ParamSpec> s = {
+      ParamSpec::choice("mode", "product", {"product", "sum"}, "product of [0,1] factors, or a weighted sum"),
+      ParamSpec::choice("aggregate", "mean", {"mean", "worst"}, "over the seeds"),
+      ParamSpec::real("floor", d.floor, "", 0.0, 1.0, "product: the smallest value of a factor").open_upper(),
+      ParamSpec::records(
+          "terms",
+          {ParamSpec::choice("metric", "", metric_names(), "the run metric").make_required(),
+           ParamSpec::choice("sense", "minimize", {"minimize", "maximize", "target"}, "what is good"),
+           ParamSpec::real("good", 0.0, "", -inf, inf, "minimize / maximize: badness 0 here"),
+           ParamSpec::real("bad", 1.0, "", -inf, inf, "minimize / maximize: badness 1 here"),
+           ParamSpec::real("target", 0.0, "", -inf, inf, "target: the wanted value"),
+           ParamSpec::real("tolerance", 1.0, "", 0.0, inf, "target: badness 1 this far from it").open_lower(),
+           ParamSpec::real("weight", 1.0, "", 0.0, inf, "product: exponent; sum and ceres: weight")},
+          "the scored metrics, {metric, sense, good, bad} or {metric, sense: target, target, tolerance}")
+          .make_required(),
+      ParamSpec::section("safety",
+                         {ParamSpec::real("severity_weight", d.severity_weight, "", 0.0, inf, "ranks colliding candidates"),
+                          ParamSpec::real("margin", d.safety_margin, "m", 0.0, inf, "ceres: clearance beyond each rule"),
+                          ParamSpec::real("weight", d.safety_weight, "", 0.0, inf, "ceres: weight of the safety residuals")},
+                         "the safety rules' weight"),
+      ParamSpec::section("ceres",
+                         {ParamSpec::choice("loss", d.loss, {"huber", "cauchy", "none"}, "robust loss per seed"),
+                          ParamSpec::positive("loss_scale", d.loss_scale, "", "scale of the robust loss")},
+                         "the least-squares backend"),
+  };
+  return s;
+}
+
+// The cross-field rules of one validated term.
+Term read_term(const Params& t) {
+  Term term;
+  term.loc = t.loc;
+  term.metric = t.get_string("metric");
+  const std::string sense = t.get_string("sense");
+  term.sense = sense == "maximize" ? Sense::Maximize : sense == "target" ? Sense::Target : Sense::Minimize;
+  term.weight = t.get_double("weight");
+  auto given = [&](const char* k) { return !t.at(k).defaulted; };
+  const std::string p = t.path + ".";
+  if (term.sense == Sense::Target) {
+    term.target = t.get_double("target");
+    term.tolerance = t.get_double("tolerance");
+    if (!given("target") || !given("tolerance"))
+      throw ConfigError(t.loc, t.path, "sense: target needs `target:` and `tolerance:`");
+    if (given("good") || given("bad"))
+      throw ConfigError(t.loc, t.path, "sense: target takes `target:` and `tolerance:`, not good/bad");
+    return term;
   }
-}
-
-double number(const ConfigNode& parent, const std::string& key, const std::string& path, double def, bool* present = nullptr) {
-  const ConfigNode* n = parent.get(key);
-  if (present) *present = n != nullptr;
-  if (!n) return def;
-  double v = 0;
-  if (!parse_number(*n, v)) throw ConfigError(n->loc, path + key, "expected a finite number");
-  return v;
-}
-
-std::string word(const ConfigNode& parent, const std::string& key, const std::string& path, const std::string& def,
-                 const std::vector<std::string>& choices) {
-  const ConfigNode* n = parent.get(key);
-  if (!n) return def;
-  if (!n->is_scalar() || std::find(choices.begin(), choices.end(), n->scalar) == choices.end()) {
-    std::string msg = "expected one of:";
-    for (const auto& c : choices) msg += " " + c;
-    throw ConfigError(n->loc, path + key, msg);
-  }
-  return n->scalar;
+  term.good = t.get_double("good");
+  term.bad = t.get_double("bad");
+  if (!given("good") || !given("bad")) throw ConfigError(t.loc, t.path, "sense: " + sense + " needs `good:` and `bad:`");
+  if (given("target") || given("tolerance"))
+    throw ConfigError(t.loc, t.path, "`target:`/`tolerance:` belong to sense: target");
+  const std::string values = " (good " + format_double(term.good) + ", bad " + format_double(term.bad) + ")";
+  if (term.sense == Sense::Minimize && !(term.good < term.bad))
+    throw ConfigError(t.at("bad").loc, p + "bad", "sense: minimize needs good < bad" + values);
+  if (term.sense == Sense::Maximize && !(term.good > term.bad))
+    throw ConfigError(t.at("bad").loc, p + "bad", "sense: maximize needs good > bad" + values);
+  return term;
 }
 
 Objective parse_node(const ConfigNode& root, const std::string& origin) {
+  static const Registry no_plugins;
+  const Params p = validate_section(root, objective_schema(), no_plugins, "");
   Objective o;
   o.file = origin;
-  if (!root.is_map()) throw ConfigError(root.loc, "", "an objective is a mapping {mode, aggregate, terms, safety, ceres}");
-  check_keys(root, {"mode", "aggregate", "floor", "terms", "safety", "ceres"}, "");
-  o.mode = word(root, "mode", "", "product", {"product", "sum"}) == "sum" ? Objective::Mode::Sum : Objective::Mode::Product;
-  o.aggregate = word(root, "aggregate", "", "mean", {"mean", "worst"}) == "worst" ? Objective::Aggregate::Worst
-                                                                                  : Objective::Aggregate::Mean;
-  o.floor = number(root, "floor", "", 0.0);
-  if (o.floor < 0 || o.floor >= 1) throw ConfigError(root.get("floor")->loc, "floor", "floor must be in [0, 1)");
-  if (const ConfigNode* s = root.get("safety")) {
-    if (!s->is_map()) throw ConfigError(s->loc, "safety", "expected {severity_weight, margin, weight}");
-    check_keys(*s, {"severity_weight", "margin", "weight"}, "safety");
-    o.severity_weight = number(*s, "severity_weight", "safety.", o.severity_weight);
-    o.safety_margin = number(*s, "margin", "safety.", o.safety_margin);
-    o.safety_weight = number(*s, "weight", "safety.", o.safety_weight);
-    if (o.severity_weight < 0) throw ConfigError(s->get("severity_weight")->loc, "safety.severity_weight", "must be >= 0");
-    if (o.safety_margin < 0) throw ConfigError(s->get("margin")->loc, "safety.margin", "must be >= 0");
-    if (o.safety_weight < 0) throw ConfigError(s->get("weight")->loc, "safety.weight", "must be >= 0");
-  }
-  if (const ConfigNode* c = root.get("ceres")) {
-    if (!c->is_map()) throw ConfigError(c->loc, "ceres", "expected {loss, loss_scale}");
-    check_keys(*c, {"loss", "loss_scale"}, "ceres");
-    o.loss = word(*c, "loss", "ceres.", o.loss, {"huber", "cauchy", "none"});
-    o.loss_scale = number(*c, "loss_scale", "ceres.", o.loss_scale);
-    if (!(o.loss_scale > 0)) throw ConfigError(c->get("loss_scale")->loc, "ceres.loss_scale", "must be > 0");
-  }
-  const ConfigNode* terms = root.get("terms");
-  if (!terms || !terms->is_seq() || terms->items.empty())
-    throw ConfigError(terms ? terms->loc : root.loc, "terms", "an objective needs `terms:`, a non-empty list of {metric, sense, ...}");
-  std::vector<std::string> names;
-  for (const auto& [n, doc] : metric_catalogue()) names.push_back(n);
-  for (size_t i = 0; i < terms->items.size(); ++i) {
-    const ConfigNode& t = terms->items[i];
-    const std::string where = "terms[" + std::to_string(i) + "]";
-    if (!t.is_map()) throw ConfigError(t.loc, where, "expected {metric, sense, good, bad} or {metric, sense: target, target, tolerance}");
-    check_keys(t, {"metric", "sense", "good", "bad", "target", "tolerance", "weight"}, where);
-    Term term;
-    term.loc = t.loc;
-    const ConfigNode* m = t.get("metric");
-    if (!m || !m->is_scalar()) throw ConfigError(t.loc, where, "missing `metric:`");
-    if (std::find(names.begin(), names.end(), m->scalar) == names.end()) {
-      std::string msg = "unknown metric '" + m->scalar + "'";
-      const std::string hint = nearest_name(m->scalar, names);
-      if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
-      msg += " (metrics:";
-      for (const auto& n : names) msg += " " + n;
-      msg += ")";
-      throw ConfigError(m->loc, where + ".metric", msg);
-    }
-    term.metric = m->scalar;
-    const std::string sense = word(t, "sense", where + ".", "minimize", {"minimize", "maximize", "target"});
-    term.sense = sense == "maximize" ? Sense::Maximize : sense == "target" ? Sense::Target : Sense::Minimize;
-    term.weight = number(t, "weight", where + ".", 1.0);
-    if (term.weight < 0) throw ConfigError(t.get("weight")->loc, where + ".weight", "weight must be >= 0");
-    const std::string p = where + ".";
-    if (term.sense == Sense::Target) {
-      bool has_t = false, has_tol = false;
-      term.target = number(t, "target", p, 0.0, &has_t);
-      term.tolerance = number(t, "tolerance", p, 1.0, &has_tol);
-      if (!has_t || !has_tol) throw ConfigError(t.loc, where, "sense: target needs `target:` and `tolerance:`");
-      if (!(term.tolerance > 0)) throw ConfigError(t.get("tolerance")->loc, p + "tolerance", "tolerance must be > 0");
-      if (t.get("good") || t.get("bad"))
-        throw ConfigError(t.loc, where, "sense: target takes `target:` and `tolerance:`, not good/bad");
-    } else {
-      bool has_g = false, has_b = false;
-      term.good = number(t, "good", p, 0.0, &has_g);
-      term.bad = number(t, "bad", p, 1.0, &has_b);
-      if (!has_g || !has_b) throw ConfigError(t.loc, where, "sense: " + sense + " needs `good:` and `bad:`");
-      if (t.get("target") || t.get("tolerance"))
-        throw ConfigError(t.loc, where, "`target:`/`tolerance:` belong to sense: target");
-      if (term.sense == Sense::Minimize && !(term.good < term.bad))
-        throw ConfigError(t.get("bad")->loc, p + "bad", "sense: minimize needs good < bad (good " + format_double(term.good) +
-                                                            ", bad " + format_double(term.bad) + ")");
-      if (term.sense == Sense::Maximize && !(term.good > term.bad))
-        throw ConfigError(t.get("bad")->loc, p + "bad", "sense: maximize needs good > bad (good " + format_double(term.good) +
-                                                            ", bad " + format_double(term.bad) + ")");
-    }
-    o.terms.push_back(term);
-  }
+  o.mode = p.get_string("mode") == "sum" ? Objective::Mode::Sum : Objective::Mode::Product;
+  o.aggregate = p.get_string("aggregate") == "worst" ? Objective::Aggregate::Worst : Objective::Aggregate::Mean;
+  o.floor = p.get_double("floor");
+  const Params& safety = p.get_section("safety");
+  o.severity_weight = safety.get_double("severity_weight");
+  o.safety_margin = safety.get_double("margin");
+  o.safety_weight = safety.get_double("weight");
+  const Params& ceres = p.get_section("ceres");
+  o.loss = ceres.get_string("loss");
+  o.loss_scale = ceres.get_double("loss_scale");
+  const Value& terms = p.at("terms");
+  if (terms.records.empty())
+    throw ConfigError(terms.loc, "terms", "an objective needs `terms:`, a non-empty list of {metric, sense, ...}");
+  for (const Params& t : terms.records) o.terms.push_back(read_term(t));
   return o;
 }
 

@@ -28,83 +28,66 @@ std::vector<std::string> split_dots(const std::string& p) {
   return parts;
 }
 
-bool parse_number(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return end && *end == '\0' && std::isfinite(out);
-}
-
 std::string num(double x) {
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
   return format_double(x);
 }
 
-void check_keys(const ConfigNode& n, const std::vector<std::string>& allowed, const std::string& path) {
-  for (size_t k = 0; k < n.entries.size(); ++k) {
-    const std::string& key = n.entries[k].first;
-    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-    std::string msg = "unknown key '" + key + "'";
-    const std::string hint = nearest_name(key, allowed);
-    if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
-    msg += " (allowed:";
-    for (const auto& a : allowed) msg += " " + a;
-    msg += ")";
-    throw ConfigError(n.key_locs[k], path, msg);
-  }
+// The space file's format, validated by the host like a scene section (unknown keys,
+// types, choices: file, line, YAML path and the expected form).
+const std::vector<ParamSpec>& space_file_schema() {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  static const std::vector<ParamSpec> s = {
+      ParamSpec::string("preset", "", "the controller preset the space is written for"),
+      ParamSpec::records("parameters",
+                         {ParamSpec::string("path", "", "a --set path to a declared number, e.g. "
+                                                        "groups.*.controller.energies.inter_robot.k_a")
+                              .make_required(),
+                          ParamSpec::real("lower", 0.0, "", -inf, inf, "lower bound (default: the declared one)"),
+                          ParamSpec::real("upper", 0.0, "", -inf, inf, "upper bound (default: the declared one)"),
+                          ParamSpec::choice("scale", "linear", {"linear", "log"}, "how the optimiser sees the range")},
+                         "the tuned parameters, {path, lower, upper, scale}")
+          .make_required(),
+  };
+  return s;
 }
 
 SpaceFile parse_node(const ConfigNode& root, const std::string& origin) {
+  ConfigNode doc = root;
+  if (root.is_seq()) {  // a bare list of entries
+    doc = ConfigNode{};
+    doc.kind = ConfigNode::Kind::Map;
+    doc.loc = root.loc;
+    doc.set("parameters", root, root.loc);
+  }
+  static const Registry no_plugins;
+  const Params p = validate_section(doc, space_file_schema(), no_plugins, "");
   SpaceFile f;
   f.file = origin;
-  const ConfigNode* list = &root;
-  if (root.is_map()) {
-    check_keys(root, {"preset", "parameters"}, "");
-    if (const ConfigNode* p = root.get("preset")) {
-      if (!p->is_scalar()) throw ConfigError(p->loc, "preset", "expected a preset name");
-      f.preset = p->scalar;
-    }
-    list = root.get("parameters");
-    if (!list) throw ConfigError(root.loc, "", "a search space needs `parameters:` (a list of {path, lower, upper, scale})");
-  }
-  if (!list->is_seq())
-    throw ConfigError(list->loc, "parameters", "expected a list of {path, lower, upper, scale} entries");
-  if (list->items.empty()) throw ConfigError(list->loc, "parameters", "the search space has no parameter");
+  f.preset = p.get_string("preset");
+  const Value& list = p.at("parameters");
+  if (list.records.empty()) throw ConfigError(list.loc, "parameters", "the search space has no parameter");
   std::set<std::string> seen;
-  for (size_t i = 0; i < list->items.size(); ++i) {
-    const ConfigNode& e = list->items[i];
-    const std::string where = "parameters[" + std::to_string(i) + "]";
-    if (!e.is_map()) throw ConfigError(e.loc, where, "expected {path: ..., lower: ..., upper: ..., scale: linear|log}");
-    check_keys(e, {"path", "lower", "upper", "scale"}, where);
+  for (size_t i = 0; i < list.records.size(); ++i) {
+    const Params& e = list.records[i];
     SpaceEntry s;
-    s.loc = e.loc;
-    const ConfigNode* path = e.get("path");
-    if (!path || !path->is_scalar() || path->scalar.empty())
-      throw ConfigError(e.loc, where, "missing `path:` (e.g. groups.*.controller.energies.inter_robot.k_a)");
-    s.path = path->scalar;
-    s.loc = path->loc;
-    if (!seen.insert(s.path).second) throw ConfigError(path->loc, where + ".path", "path '" + s.path + "' is listed twice");
-    for (const char* key : {"lower", "upper"}) {
-      const ConfigNode* b = e.get(key);
-      if (!b) continue;
-      double v = 0;
-      if (!b->is_scalar() || !parse_number(b->scalar, v))
-        throw ConfigError(b->loc, where + "." + key, std::string("expected a finite number for `") + key + "`");
-      if (std::string(key) == "lower") {
-        s.has_lower = true;
-        s.lower = v;
-        s.lower_loc = b->loc;
-      } else {
-        s.has_upper = true;
-        s.upper = v;
-        s.upper_loc = b->loc;
-      }
+    const Value& path = e.at("path");
+    s.path = path.s;
+    s.loc = path.loc;
+    if (s.path.empty())
+      throw ConfigError(path.loc, e.path + ".path", "empty `path:` (e.g. groups.*.controller.energies.inter_robot.k_a)");
+    if (!seen.insert(s.path).second) throw ConfigError(path.loc, e.path + ".path", "path '" + s.path + "' is listed twice");
+    if (const Value& b = e.at("lower"); !b.defaulted) {
+      s.has_lower = true;
+      s.lower = b.d;
+      s.lower_loc = b.loc;
     }
-    if (const ConfigNode* sc = e.get("scale")) {
-      if (!sc->is_scalar() || (sc->scalar != "linear" && sc->scalar != "log"))
-        throw ConfigError(sc->loc, where + ".scale", "scale must be `linear` or `log`");
-      s.log = sc->scalar == "log";
+    if (const Value& b = e.at("upper"); !b.defaulted) {
+      s.has_upper = true;
+      s.upper = b.d;
+      s.upper_loc = b.loc;
     }
+    s.log = e.get_string("scale") == "log";
     f.entries.push_back(s);
   }
   return f;
@@ -116,102 +99,121 @@ struct Match {
   const Value* target = nullptr;  // the scene's value itself: two entries must not reach the same one
 };
 
+// One path being walked: its segments, the registry, where the matches go and the entry's line.
+struct Walk {
+  const std::vector<std::string>& seg;
+  const Registry& reg;
+  std::vector<Match>& out;
+  const SourceLoc& loc;
+};
+
+const ParamSpec& find_spec(const Walk& w, const std::vector<ParamSpec>& specs, const std::string& name,
+                           const std::string& here, const std::string& owner) {
+  for (const auto& s : specs)
+    if (s.name == name) return s;
+  std::vector<std::string> names;
+  for (const auto& s : specs) names.push_back(s.name);
+  std::string msg = "no parameter '" + name + "' in " + owner;
+  const std::string hint = nearest_name(name, names);
+  if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
+  msg += " (declared:";
+  for (const auto& n : names) msg += " " + n;
+  msg += ")";
+  throw ConfigError(w.loc, here, msg);
+}
+
+// The elements of a list that segment `next` selects: `*`, an index, or a label (name or type).
+std::vector<size_t> select(const Walk& w, const std::string& next, const std::string& here, size_t count,
+                           const std::function<std::vector<std::string>(size_t)>& labels) {
+  std::vector<size_t> idx;
+  if (next == "*") {
+    for (size_t i = 0; i < count; ++i) idx.push_back(i);
+  } else if (!next.empty() && std::all_of(next.begin(), next.end(), ::isdigit)) {
+    size_t i = 0;
+    const auto [end, ec] = std::from_chars(next.data(), next.data() + next.size(), i);
+    if (ec != std::errc() || end != next.data() + next.size() || i >= count)
+      throw ConfigError(w.loc, here, "index " + next + " is past the end of '" + here + "' (" + std::to_string(count) +
+                                         " elements)");
+    idx.push_back(i);
+  } else {
+    std::string have;
+    for (size_t i = 0; i < count; ++i) {
+      const auto l = labels(i);
+      if (std::find(l.begin(), l.end(), next) != l.end()) idx.push_back(i);
+      if (!have.empty()) have += ", ";
+      have += l.front();
+    }
+    if (idx.empty()) throw ConfigError(w.loc, here, "no element named '" + next + "' in '" + here + "' (have: " + have + ")");
+  }
+  if (idx.empty()) throw ConfigError(w.loc, here, "'" + here + "' is empty in the scene");
+  return idx;
+}
+
+void walk(const Walk& w, const Params& params, const std::vector<ParamSpec>& specs, size_t k, const std::string& done,
+          const std::string& owner);
+
+// A Plugin or PluginList value: on into the declarations of each selected entry's plugin.
+void walk_plugins(const Walk& w, const ParamSpec& spec, const Value& v, size_t k, const std::string& here) {
+  std::vector<const PluginEntry*> entries;
+  size_t step = 1;
+  const std::string next = w.seg[k + 1];
+  if (spec.type == ParamType::Plugin) {
+    if (v.plugins.empty()) throw ConfigError(w.loc, here, "'" + here + "' is not set in the scene");
+    entries.push_back(&v.plugins[0]);
+  } else {
+    if (k + 2 >= w.seg.size()) throw ConfigError(w.loc, here, "the path ends at an entry of '" + here + "', not a number");
+    const auto idx = select(w, next, here, v.plugins.size(), [&](size_t i) {
+      return std::vector<std::string>{v.plugins[i].name, v.plugins[i].type};
+    });
+    for (size_t i : idx) entries.push_back(&v.plugins[i]);
+    step = 2;
+  }
+  for (const PluginEntry* e : entries) {
+    const PluginInfo* info = w.reg.find(spec.plugin_kind, e->type);
+    if (!info) throw ConfigError(w.loc, here, "no " + spec.plugin_kind + " plugin '" + e->type + "' is loaded");
+    const std::string h = step == 1 ? here : here + "." + next;
+    walk(w, e->params, info->parameters, k + step, h, spec.plugin_kind + " '" + e->type + "'");
+  }
+}
+
 // Walks the validated parameters and their declarations together, the way
 // apply_override walks the YAML tree (maps by key; lists by index, name, type or *).
-void walk(const Params& params, const std::vector<ParamSpec>& specs, const std::vector<std::string>& seg, size_t k,
-          const std::string& done, const std::string& owner, const Registry& reg, std::vector<Match>& out,
-          const SourceLoc& loc) {
-  const std::string& name = seg[k];
-  const bool last = k + 1 == seg.size();
+void walk(const Walk& w, const Params& params, const std::vector<ParamSpec>& specs, size_t k, const std::string& done,
+          const std::string& owner) {
+  const std::string& name = w.seg[k];
+  const bool last = k + 1 == w.seg.size();
   const std::string here = done.empty() ? name : done + "." + name;
-  const ParamSpec* spec = nullptr;
-  for (const auto& s : specs)
-    if (s.name == name) spec = &s;
-  if (!spec) {
-    std::vector<std::string> names;
-    for (const auto& s : specs) names.push_back(s.name);
-    std::string msg = "no parameter '" + name + "' in " + owner;
-    const std::string hint = nearest_name(name, names);
-    if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
-    msg += " (declared:";
-    for (const auto& n : names) msg += " " + n;
-    msg += ")";
-    throw ConfigError(loc, here, msg);
-  }
+  const ParamSpec* spec = &find_spec(w, specs, name, here, owner);
   const Value* v = params.find(name);
-  if (!v) throw ConfigError(loc, here, "'" + here + "' has no value in the scene");
+  if (!v) throw ConfigError(w.loc, here, "'" + here + "' has no value in the scene");
   if (last) {
     if (spec->type != ParamType::Double && spec->type != ParamType::Int)
-      throw ConfigError(loc, here, "'" + here + "' is a " + std::string(to_string(spec->type)) +
-                                       ", only numbers (double or int) can be tuned");
-    if (!spec->tunable) throw ConfigError(loc, here, "'" + here + "' is declared not tunable");
-    out.push_back(Match{spec, spec->type == ParamType::Int ? static_cast<double>(v->i) : v->d, v});
+      throw ConfigError(w.loc, here, "'" + here + "' is a " + std::string(to_string(spec->type)) +
+                                         ", only numbers (double or int) can be tuned");
+    if (!spec->tunable) throw ConfigError(w.loc, here, "'" + here + "' is declared not tunable");
+    w.out.push_back(Match{spec, spec->type == ParamType::Int ? static_cast<double>(v->i) : v->d, v});
     return;
   }
-  const std::string& next = seg[k + 1];
-  auto select = [&](size_t count, const std::function<std::vector<std::string>(size_t)>& labels) {
-    std::vector<size_t> idx;
-    if (next == "*") {
-      for (size_t i = 0; i < count; ++i) idx.push_back(i);
-    } else if (!next.empty() && std::all_of(next.begin(), next.end(), ::isdigit)) {
-      size_t i = 0;
-      const auto [end, ec] = std::from_chars(next.data(), next.data() + next.size(), i);
-      if (ec != std::errc() || end != next.data() + next.size() || i >= count)
-        throw ConfigError(loc, here, "index " + next + " is past the end of '" + here + "' (" + std::to_string(count) +
-                                         " elements)");
-      idx.push_back(i);
-    } else {
-      std::string have;
-      for (size_t i = 0; i < count; ++i) {
-        const auto l = labels(i);
-        if (std::find(l.begin(), l.end(), next) != l.end()) idx.push_back(i);
-        if (!have.empty()) have += ", ";
-        have += l.front();
-      }
-      if (idx.empty()) throw ConfigError(loc, here, "no element named '" + next + "' in '" + here + "' (have: " + have + ")");
-    }
-    if (idx.empty()) throw ConfigError(loc, here, "'" + here + "' is empty in the scene");
-    return idx;
-  };
+  const std::string& next = w.seg[k + 1];
   switch (spec->type) {
     case ParamType::Section:
-      walk(v->records.at(0), spec->fields, seg, k + 1, here, "'" + here + "'", reg, out, loc);
+      walk(w, v->records.at(0), spec->fields, k + 1, here, "'" + here + "'");
       return;
     case ParamType::Records: {
-      if (k + 2 >= seg.size()) throw ConfigError(loc, here, "the path ends at an element of '" + here + "', not a number");
-      const auto idx = select(v->records.size(), [&](size_t i) {
+      if (k + 2 >= w.seg.size()) throw ConfigError(w.loc, here, "the path ends at an element of '" + here + "', not a number");
+      const auto idx = select(w, next, here, v->records.size(), [&](size_t i) {
         const Value* n = v->records[i].find("name");
         return std::vector<std::string>{n && !n->s.empty() ? n->s : std::to_string(i)};
       });
-      for (size_t i : idx)
-        walk(v->records[i], spec->fields, seg, k + 2, here + "." + next, "'" + here + "." + next + "'", reg, out, loc);
+      for (size_t i : idx) walk(w, v->records[i], spec->fields, k + 2, here + "." + next, "'" + here + "." + next + "'");
       return;
     }
     case ParamType::Plugin:
-    case ParamType::PluginList: {
-      std::vector<const PluginEntry*> entries;
-      size_t step = 1;
-      if (spec->type == ParamType::Plugin) {
-        if (v->plugins.empty()) throw ConfigError(loc, here, "'" + here + "' is not set in the scene");
-        entries.push_back(&v->plugins[0]);
-      } else {
-        if (k + 2 >= seg.size()) throw ConfigError(loc, here, "the path ends at an entry of '" + here + "', not a number");
-        const auto idx = select(v->plugins.size(), [&](size_t i) {
-          return std::vector<std::string>{v->plugins[i].name, v->plugins[i].type};
-        });
-        for (size_t i : idx) entries.push_back(&v->plugins[i]);
-        step = 2;
-      }
-      for (const PluginEntry* e : entries) {
-        const PluginInfo* info = reg.find(spec->plugin_kind, e->type);
-        if (!info) throw ConfigError(loc, here, "no " + spec->plugin_kind + " plugin '" + e->type + "' is loaded");
-        const std::string h = step == 1 ? here : here + "." + next;
-        walk(e->params, info->parameters, seg, k + step, h, spec->plugin_kind + " '" + e->type + "'", reg, out, loc);
-      }
+    case ParamType::PluginList:
+      walk_plugins(w, *spec, *v, k, here);
       return;
-    }
     default:
-      throw ConfigError(loc, here, "'" + here + "' is a single value, it has no key '" + next + "'");
+      throw ConfigError(w.loc, here, "'" + here + "' is a single value, it has no key '" + next + "'");
   }
 }
 
@@ -281,7 +283,7 @@ SearchSpace resolve_space(const SpaceFile& file, const LoadedScene& scene, const
     for (const auto& p : seg)
       if (p.empty()) throw ConfigError(e.loc, e.path, "empty path segment in '" + e.path + "'");
     std::vector<Match> matches;
-    walk(scene.params, scene_schema(), seg, 0, "", "the scene", registry, matches, e.loc);
+    walk(Walk{seg, registry, matches, e.loc}, scene.params, scene_schema(), 0, "", "the scene");
     for (const auto& m : matches) {
       const auto [it, fresh] = claimed.emplace(m.target, &e);
       if (!fresh)

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -26,6 +27,7 @@
 #include "gibbsflock/tuning/optimizer.hpp"
 #include "gibbsflock/tuning/report.hpp"
 #include "gibbsflock/tuning/space.hpp"
+#include "tune_internal.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -38,13 +40,6 @@ std::atomic<bool> g_interrupt{false};
 // First Ctrl-C: stop after the running evaluation and save; a second one quits at once.
 extern "C" void on_sigint(int) {
   if (g_interrupt.exchange(true)) _exit(130);
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // FNV-1a: a stable digest of the scene and preset files (resume refuses changed inputs).
@@ -115,6 +110,13 @@ void clear_outputs(const fs::path& dir) {
 
 }  // namespace
 
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 std::string find_tuning_file(const std::string& sub, const std::string& name) {
   std::error_code ec;
   if (name.find('/') != std::string::npos || fs::is_regular_file(name, ec)) return fs::is_regular_file(name, ec) ? name : "";
@@ -127,9 +129,71 @@ std::string find_tuning_file(const std::string& sub, const std::string& name) {
   return "";
 }
 
-int run_tune(const TuneOptions& opt, Registry& registry) {
-  const auto t_start = std::chrono::steady_clock::now();
-  // --- inputs ---------------------------------------------------------------------------
+namespace {
+
+// One `gibbsflock tune`: its steps are the sections of the run, in order.
+class TuneRun {
+ public:
+  TuneRun(const TuneOptions& opt, Registry& registry)
+      : opt_(opt), registry_(registry), t_start_(std::chrono::steady_clock::now()) {}
+  int run() {
+    read_inputs();
+    load_scene_inputs();
+    open_output();
+    search();
+    evaluate();
+    write_presets();
+    return emit();
+  }
+
+ private:
+  void read_inputs();
+  void load_scene_inputs();
+  json settings_json() const;
+  void open_output();
+  void load_recorded(const json& old);
+  void start_doc();
+  json evaluations_json() const;
+  void save(bool complete);
+  void on_evaluation(const Tracker& t, const TrackedEvaluation& e);
+  void search();
+  void evaluate();
+  void write_presets();
+  void write_report(double wall);
+  void print_summary() const;
+  int emit();
+
+  const TuneOptions& opt_;
+  Registry& registry_;
+  const std::chrono::steady_clock::time_point t_start_;
+  std::string space_file_, objective_file_;
+  BackendSpec backend_;
+  SpaceFile space_spec_;
+  Objective objective_;
+  std::vector<uint64_t> seeds_, holdout_;
+  std::string controller_, scene_name_, base_name_, tuned_name_;
+  EvaluationSetup setup_;
+  LoadedScene scene_;
+  json settings_, doc_;
+  fs::path out_, json_path_;
+  std::vector<PointDetail> recorded_;
+  std::unique_ptr<SimulationProblem> problem_;
+  std::unique_ptr<Tracker> tracker_;
+  BackendResult result_;
+  ReportInput rep_;
+  Point best_u_;
+  std::vector<Override> best_overrides_;
+  // Progress: the time-left estimate and the periodic saves.
+  bool tty_ = false;
+  std::chrono::steady_clock::time_point last_save_, last_eval_;
+  std::vector<double> recent_;  // wall seconds of the latest simulated evaluations (the time-left estimate)
+  int last_sim_ = 0, last_hits_ = 0, saved_at_ = 0;
+  double last_best_ = INFINITY;
+};
+
+// --- inputs ---------------------------------------------------------------------------
+void TuneRun::read_inputs() {
+  const TuneOptions& opt = opt_;
   if (opt.out.empty()) throw ConfigError(SourceLoc{"--out", 0, 0}, "", "--out DIR is required");
   if (opt.budget < 1) throw ConfigError(SourceLoc{"--budget", 0, 0}, "", "the budget must be at least 1 evaluation");
   if (!(opt.polish_fraction >= 0 && opt.polish_fraction < 1))
@@ -138,491 +202,356 @@ int run_tune(const TuneOptions& opt, Registry& registry) {
     throw ConfigError(SourceLoc{"--initial-step", 0, 0}, "", "must be in (0, 1]");
   if (!(opt.ceres_step > 0 && opt.ceres_step < 0.5))
     throw ConfigError(SourceLoc{"--ceres-step", 0, 0}, "", "must be in (0, 0.5)");
-  const std::string space_file = find_tuning_file("spaces", opt.space);
-  if (space_file.empty())
+  space_file_ = find_tuning_file("spaces", opt.space);
+  if (space_file_.empty())
     throw ConfigError(SourceLoc{"--space " + opt.space, 0, 0}, "", "no such search space file (nor a shipped space of that name)");
-  const std::string objective_file = find_tuning_file("objectives", opt.objective);
-  if (objective_file.empty())
+  objective_file_ = find_tuning_file("objectives", opt.objective);
+  if (objective_file_.empty())
     throw ConfigError(SourceLoc{"--objective " + opt.objective, 0, 0}, "", "no such objective file (nor a shipped objective of that name)");
-  const BackendSpec backend = parse_backend(opt.backend);
-  const SpaceFile space_spec = parse_space_file(space_file);
-  const Objective objective = parse_objective_file(objective_file);
-  const std::vector<uint64_t> seeds = parse_seeds(opt.seeds);
-  std::vector<uint64_t> holdout;
-  if (!opt.holdout.empty() && opt.holdout != "none") holdout = parse_seeds(opt.holdout);
-  for (uint64_t h : holdout)
-    for (uint64_t s : seeds)
+  backend_ = parse_backend(opt.backend);
+  space_spec_ = parse_space_file(space_file_);
+  objective_ = parse_objective_file(objective_file_);
+  seeds_ = parse_seeds(opt.seeds);
+  if (!opt.holdout.empty() && opt.holdout != "none") holdout_ = parse_seeds(opt.holdout);
+  for (uint64_t h : holdout_)
+    for (uint64_t s : seeds_)
       if (h == s)
         throw ConfigError(SourceLoc{"--holdout " + opt.holdout, 0, 0}, "",
                           "seed " + std::to_string(h) + " is both a training and a held-out seed");
+}
 
-  const std::string controller = !opt.controller.empty() ? opt.controller : space_spec.preset;
-  EvaluationSetup setup;
-  setup.scene_file = opt.scene;
-  setup.base.controller = controller;
-  for (const auto& s : opt.sets) setup.base.overrides.push_back(parse_override(s));
-  const LoadedScene scene = load_scene(opt.scene, setup.base, registry);
-  setup.space = resolve_space(space_spec, scene, registry);
-  setup.objective = objective;
-  setup.facts = scene_facts(scene);
-  const std::string scene_name = scene.params.get_string("name");
-  const std::string base_name = preset_base(opt, controller, scene);
-  const std::string tuned_name = base_name + "_tuned";
+void TuneRun::load_scene_inputs() {
+  controller_ = !opt_.controller.empty() ? opt_.controller : space_spec_.preset;
+  setup_.scene_file = opt_.scene;
+  setup_.base.controller = controller_;
+  for (const auto& s : opt_.sets) setup_.base.overrides.push_back(parse_override(s));
+  scene_ = load_scene(opt_.scene, setup_.base, registry_);
+  setup_.space = resolve_space(space_spec_, scene_, registry_);
+  setup_.objective = objective_;
+  setup_.facts = scene_facts(scene_);
+  scene_name_ = scene_.params.get_string("name");
+  base_name_ = preset_base(opt_, controller_, scene_);
+  tuned_name_ = base_name_ + "_tuned";
   // The start point's overrides must give a valid scene (checks the paths the way --set applies them).
   {
-    SceneOptions o = setup.base;
-    for (const auto& ov : setup.space.overrides(setup.space.start_unit())) o.overrides.push_back(ov);
-    (void)load_scene(opt.scene, o, registry);
+    SceneOptions o = setup_.base;
+    for (const auto& ov : setup_.space.overrides(setup_.space.start_unit())) o.overrides.push_back(ov);
+    (void)load_scene(opt_.scene, o, registry_);
   }
+  settings_ = settings_json();
+}
 
-  std::vector<std::string> digest_files{opt.scene};
-  for (const auto& p : scene.presets_used) digest_files.push_back(p);
+json TuneRun::settings_json() const {
+  std::vector<std::string> digest_files{opt_.scene};
+  for (const auto& p : scene_.presets_used) digest_files.push_back(p);
   json settings;
-  settings["scene"] = opt.scene;
+  settings["scene"] = opt_.scene;
   settings["scene_digest"] = digest(digest_files);
-  settings["controller"] = controller;
-  settings["sets"] = opt.sets;
+  settings["controller"] = controller_;
+  settings["sets"] = opt_.sets;
   json space_json = json::array();
-  for (const auto& d : setup.space.dims)
+  for (const auto& d : setup_.space.dims)
     space_json.push_back({{"path", d.path}, {"lower", d.lower}, {"upper", d.upper}, {"scale", d.log ? "log" : "linear"},
                           {"default", d.start}, {"unit", d.unit}, {"integer", d.integer}});
   settings["space"] = space_json;
-  settings["objective"] = json::parse(objective_json(objective));
-  settings["backend"] = backend.text;
-  settings["seeds"] = seeds;
-  settings["tuner_seed"] = opt.tuner_seed;
-  settings["polish_fraction"] = opt.polish_fraction;
-  settings["initial_step"] = opt.initial_step;
-  settings["ceres_step"] = opt.ceres_step;
-  settings["population"] = opt.population;
+  settings["objective"] = json::parse(objective_json(objective_));
+  settings["backend"] = backend_.text;
+  settings["seeds"] = seeds_;
+  settings["tuner_seed"] = opt_.tuner_seed;
+  settings["polish_fraction"] = opt_.polish_fraction;
+  settings["initial_step"] = opt_.initial_step;
+  settings["ceres_step"] = opt_.ceres_step;
+  settings["population"] = opt_.population;
+  return settings;
+}
 
-  // --- output folder and resume -----------------------------------------------------------
-  const fs::path out(opt.out);
-  const fs::path json_path = out / "tuning.json";
+// --- output folder and resume -----------------------------------------------------------
+void TuneRun::open_output() {
+  out_ = fs::path(opt_.out);
+  json_path_ = out_ / "tuning.json";
   std::error_code ec;
-  std::vector<PointDetail> recorded;
-  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw OutputError(opt.out + " exists and is not a folder");
-  if (fs::exists(out, ec) && !fs::is_empty(out, ec)) {
-    if (opt.resume && fs::is_regular_file(json_path, ec)) {
+  if (fs::exists(out_, ec) && !fs::is_directory(out_, ec)) throw OutputError(opt_.out + " exists and is not a folder");
+  if (fs::exists(out_, ec) && !fs::is_empty(out_, ec)) {
+    if (opt_.resume && fs::is_regular_file(json_path_, ec)) {
       json old;
       try {
-        old = json::parse(read_text(json_path.string()));
+        old = json::parse(read_text(json_path_.string()));
       } catch (const std::exception& e) {
-        throw ConfigError(SourceLoc{json_path.string(), 0, 0}, "", std::string("cannot read it to resume: ") + e.what());
+        throw ConfigError(SourceLoc{json_path_.string(), 0, 0}, "", std::string("cannot read it to resume: ") + e.what());
       }
-      const json& os = old.value("settings", json::object());
-      for (const auto& [k, v] : settings.items())
-        if (!os.contains(k) || os[k] != v)
-          throw ConfigError(SourceLoc{json_path.string(), 0, 0}, "settings." + k,
-                            "the recorded run used a different " + k + " (recorded " + (os.contains(k) ? os[k].dump() : "nothing") +
-                                ", now " + v.dump() + "); resume needs the same inputs, or start over with --force");
-      for (const auto& e : old.value("evaluations", json::array())) {
-        PointDetail d;
-        d.u = e.at("u").get<std::vector<double>>();
-        d.error = e.value("error", "");
-        if (d.error.empty())
-          for (const auto& s : e.at("seeds")) d.seeds.push_back(metrics_from_json(s.at("metrics")));
-        if (d.error.empty()) d.score = score(objective, d.seeds);
-        recorded.push_back(std::move(d));
-      }
-      if (!opt.quiet) std::cerr << "tune: resuming " << json_path.string() << " (" << recorded.size() << " recorded evaluations)\n";
-    } else if (opt.force) {
-      clear_outputs(out);
-    } else if (opt.resume) {
-      throw OutputError(opt.out + " has no tuning.json to resume; pass --force to start over");
+      load_recorded(old);
+    } else if (opt_.force) {
+      clear_outputs(out_);
+    } else if (opt_.resume) {
+      throw OutputError(opt_.out + " has no tuning.json to resume; pass --force to start over");
     } else {
-      throw OutputError("tuning folder " + opt.out + " already exists; pass --resume to continue it or --force to start over");
+      throw OutputError("tuning folder " + opt_.out + " already exists; pass --resume to continue it or --force to start over");
     }
   }
-  fs::create_directories(out, ec);
-  if (ec) throw OutputError("cannot create " + opt.out + ": " + ec.message());
-  if (access(opt.out.c_str(), W_OK) != 0) throw OutputError(opt.out + " is not writable");
+  fs::create_directories(out_, ec);
+  if (ec) throw OutputError("cannot create " + opt_.out + ": " + ec.message());
+  if (access(opt_.out.c_str(), W_OK) != 0) throw OutputError(opt_.out + " is not writable");
+}
 
-  // --- the search ---------------------------------------------------------------------
-  SimulationProblem problem(setup, registry, seeds, opt.threads, (out / "work").string());
-  problem.preload(recorded);
-  Tracker tracker(problem);
-  tracker.set_interrupt(&g_interrupt);
+void TuneRun::load_recorded(const json& old) {
+  const json& os = old.value("settings", json::object());
+  for (const auto& [k, v] : settings_.items())
+    if (!os.contains(k) || os[k] != v)
+      throw ConfigError(SourceLoc{json_path_.string(), 0, 0}, "settings." + k,
+                        "the recorded run used a different " + k + " (recorded " + (os.contains(k) ? os[k].dump() : "nothing") +
+                            ", now " + v.dump() + "); resume needs the same inputs, or start over with --force");
+  for (const auto& e : old.value("evaluations", json::array())) {
+    PointDetail d;
+    d.u = e.at("u").get<std::vector<double>>();
+    d.error = e.value("error", "");
+    if (d.error.empty())
+      for (const auto& s : e.at("seeds")) d.seeds.push_back(metrics_from_json(s.at("metrics")));
+    if (d.error.empty()) d.score = score(objective_, d.seeds);
+    recorded_.push_back(std::move(d));
+  }
+  if (!opt_.quiet) std::cerr << "tune: resuming " << json_path_.string() << " (" << recorded_.size() << " recorded evaluations)\n";
+}
+
+// --- the search ---------------------------------------------------------------------
+void TuneRun::start_doc() {
+  doc_["version"] = 1;
+  doc_["settings"] = settings_;
+  doc_["command"] = opt_.command_line;
+  doc_["scene_name"] = scene_name_;
+  doc_["preset"] = {{"base", base_name_}, {"name", tuned_name_}, {"file", "controllers/" + tuned_name_ + ".yaml"}};
+  doc_["budget"] = opt_.budget;
+  doc_["metrics"] = json::array();
+  for (const auto& [name, meaning] : metric_catalogue()) doc_["metrics"].push_back({{"name", name}, {"meaning", meaning}});
+}
+
+json TuneRun::evaluations_json() const {
+  json ev = json::array();
+  for (const auto& e : tracker_->history()) {
+    json j;
+    j["index"] = e.index;
+    j["stage"] = e.stage;
+    j["u"] = e.x;
+    json params = json::object();
+    const auto x = setup_.space.to_physical(e.x);
+    for (size_t i = 0; i < x.size(); ++i) params[setup_.space.dims[i].path] = x[i];
+    j["params"] = params;
+    j["objective"] = e.result.value;
+    const PointDetail* d = problem_->detail(e.x);
+    if (d && d->error.empty()) {
+      j["score"] = d->score.score;
+      j["collided"] = d->score.collided;
+      j["severity"] = d->score.severity;
+      json ss = json::array();
+      for (size_t s = 0; s < d->seeds.size(); ++s)
+        ss.push_back({{"seed", seeds_[s]}, {"score", d->score.per_seed[s]}, {"metrics", metrics_to_json(d->seeds[s])}});
+      j["seeds"] = ss;
+    } else {
+      j["error"] = d ? d->error : "not evaluated";
+    }
+    ev.push_back(j);
+  }
+  return ev;
+}
+
+void TuneRun::save(bool complete) {
+  doc_["evaluations"] = evaluations_json();
+  doc_["evaluations_used"] = tracker_->evaluations();
+  doc_["complete"] = complete;
+  if (tracker_->has_best()) {
+    const auto& b = tracker_->best();
+    json params = json::object();
+    const auto x = setup_.space.to_physical(b.x);
+    for (size_t i = 0; i < x.size(); ++i) params[setup_.space.dims[i].path] = x[i];
+    doc_["best"] = {{"index", b.index}, {"u", b.x}, {"params", params}, {"objective", b.result.value}};
+  }
+  write_file_atomic(json_path_.string(), doc_.dump(1) + "\n");
+}
+
+void TuneRun::on_evaluation(const Tracker& t, const TrackedEvaluation& e) {
+  const auto now = std::chrono::steady_clock::now();
+  const bool fresh = problem_->recorded_hits() == last_hits_;
+  last_hits_ = problem_->recorded_hits();
+  if (problem_->simulated_points() != last_sim_) {
+    const double dt = std::chrono::duration<double>(now - last_eval_).count() /
+                      std::max(1, problem_->simulated_points() - last_sim_);
+    recent_.push_back(dt);
+    if (recent_.size() > 20) recent_.erase(recent_.begin());
+  }
+  last_eval_ = now;
+  last_sim_ = problem_->simulated_points();
+  if (t.evaluations() - saved_at_ >= 25 || std::chrono::duration<double>(now - last_save_).count() > 60) {
+    save(false);
+    saved_at_ = t.evaluations();
+    last_save_ = now;
+  }
+  if (opt_.quiet) return;
+  const double elapsed = std::chrono::duration<double>(now - t_start_).count();
+  double per = NAN;
+  if (!recent_.empty()) {
+    per = 0;
+    for (double r : recent_) per += r;
+    per /= static_cast<double>(recent_.size());
+  }
+  const double left = per * std::max(0, opt_.budget - t.evaluations());
+  const bool improved = t.best().result.value < last_best_;
+  last_best_ = t.best().result.value;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "tune: eval %d/%d [%s] objective %.4f%s best %.4f (#%d) elapsed %s left ~%s",
+                t.evaluations(), opt_.budget, e.stage.c_str(), e.result.value, fresh ? "" : " (recorded)",
+                t.best().result.value, t.best().index, duration_text(elapsed).c_str(), duration_text(left).c_str());
+  if (tty_) std::cerr << "\r" << buf << "   " << std::flush;
+  else if (improved || t.evaluations() % 10 == 0 || t.evaluations() == opt_.budget) std::cerr << buf << "\n";
+}
+
+void TuneRun::search() {
+  problem_ = std::make_unique<SimulationProblem>(setup_, registry_, seeds_, opt_.threads, (out_ / "work").string());
+  problem_->preload(recorded_);
+  tracker_ = std::make_unique<Tracker>(*problem_);
+  tracker_->set_interrupt(&g_interrupt);
   BackendOptions bo;
-  bo.budget = opt.budget;
-  bo.seed = opt.tuner_seed;
-  bo.polish_fraction = opt.polish_fraction;
-  bo.initial_step = opt.initial_step;
-  bo.ceres_step = opt.ceres_step;
-  bo.population = opt.population;
-
-  json doc;
-  doc["version"] = 1;
-  doc["settings"] = settings;
-  doc["command"] = opt.command_line;
-  doc["scene_name"] = scene_name;
-  doc["preset"] = {{"base", base_name}, {"name", tuned_name}, {"file", "controllers/" + tuned_name + ".yaml"}};
-  doc["budget"] = opt.budget;
-  doc["metrics"] = json::array();
-  for (const auto& [name, meaning] : metric_catalogue()) doc["metrics"].push_back({{"name", name}, {"meaning", meaning}});
-
-  auto evaluations_json = [&]() {
-    json ev = json::array();
-    for (const auto& e : tracker.history()) {
-      json j;
-      j["index"] = e.index;
-      j["stage"] = e.stage;
-      j["u"] = e.x;
-      json params = json::object();
-      const auto x = setup.space.to_physical(e.x);
-      for (size_t i = 0; i < x.size(); ++i) params[setup.space.dims[i].path] = x[i];
-      j["params"] = params;
-      j["objective"] = e.result.value;
-      const PointDetail* d = problem.detail(e.x);
-      if (d && d->error.empty()) {
-        j["score"] = d->score.score;
-        j["collided"] = d->score.collided;
-        j["severity"] = d->score.severity;
-        json ss = json::array();
-        for (size_t s = 0; s < d->seeds.size(); ++s)
-          ss.push_back({{"seed", seeds[s]}, {"score", d->score.per_seed[s]}, {"metrics", metrics_to_json(d->seeds[s])}});
-        j["seeds"] = ss;
-      } else {
-        j["error"] = d ? d->error : "not evaluated";
-      }
-      ev.push_back(j);
-    }
-    return ev;
-  };
-  auto save = [&](bool complete) {
-    doc["evaluations"] = evaluations_json();
-    doc["evaluations_used"] = tracker.evaluations();
-    doc["complete"] = complete;
-    if (tracker.has_best()) {
-      const auto& b = tracker.best();
-      json params = json::object();
-      const auto x = setup.space.to_physical(b.x);
-      for (size_t i = 0; i < x.size(); ++i) params[setup.space.dims[i].path] = x[i];
-      doc["best"] = {{"index", b.index}, {"u", b.x}, {"params", params}, {"objective", b.result.value}};
-    }
-    write_file_atomic(json_path.string(), doc.dump(1) + "\n");
-  };
-
-  const bool tty = isatty(STDERR_FILENO);
-  auto last_save = std::chrono::steady_clock::now();
-  auto last_eval = last_save;
-  std::vector<double> recent;  // wall seconds of the latest simulated evaluations (the time-left estimate)
-  int last_sim = 0, last_hits = 0, saved_at = 0;
-  double last_best = INFINITY;
-  tracker.on_evaluation = [&](const Tracker& t, const TrackedEvaluation& e) {
-    const auto now = std::chrono::steady_clock::now();
-    const bool fresh = problem.recorded_hits() == last_hits;
-    last_hits = problem.recorded_hits();
-    if (problem.simulated_points() != last_sim) {
-      const double dt = std::chrono::duration<double>(now - last_eval).count() /
-                        std::max(1, problem.simulated_points() - last_sim);
-      recent.push_back(dt);
-      if (recent.size() > 20) recent.erase(recent.begin());
-    }
-    last_eval = now;
-    last_sim = problem.simulated_points();
-    if (t.evaluations() - saved_at >= 25 || std::chrono::duration<double>(now - last_save).count() > 60) {
-      save(false);
-      saved_at = t.evaluations();
-      last_save = now;
-    }
-    if (opt.quiet) return;
-    const double elapsed = std::chrono::duration<double>(now - t_start).count();
-    double per = NAN;
-    if (!recent.empty()) {
-      per = 0;
-      for (double r : recent) per += r;
-      per /= static_cast<double>(recent.size());
-    }
-    const double left = per * std::max(0, opt.budget - t.evaluations());
-    const bool improved = t.best().result.value < last_best;
-    last_best = t.best().result.value;
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "tune: eval %d/%d [%s] objective %.4f%s best %.4f (#%d) elapsed %s left ~%s",
-                  t.evaluations(), opt.budget, e.stage.c_str(), e.result.value, fresh ? "" : " (recorded)",
-                  t.best().result.value, t.best().index, duration_text(elapsed).c_str(), duration_text(left).c_str());
-    if (tty) std::cerr << "\r" << buf << "   " << std::flush;
-    else if (improved || t.evaluations() % 10 == 0 || t.evaluations() == opt.budget) std::cerr << buf << "\n";
-  };
+  bo.budget = opt_.budget;
+  bo.seed = opt_.tuner_seed;
+  bo.polish_fraction = opt_.polish_fraction;
+  bo.initial_step = opt_.initial_step;
+  bo.ceres_step = opt_.ceres_step;
+  bo.population = opt_.population;
+  start_doc();
+  tty_ = isatty(STDERR_FILENO);
+  last_save_ = std::chrono::steady_clock::now();
+  last_eval_ = last_save_;
+  tracker_->on_evaluation = [this](const Tracker& t, const TrackedEvaluation& e) { on_evaluation(t, e); };
 
   g_interrupt.store(false);
   auto previous = std::signal(SIGINT, on_sigint);
-  BackendResult result;
   try {
-    result = run_backend(tracker, setup.space.start_unit(), backend, bo, objective.loss, objective.loss_scale);
+    result_ = run_backend(*tracker_, setup_.space.start_unit(), backend_, bo, objective_.loss, objective_.loss_scale);
   } catch (...) {
     std::signal(SIGINT, previous);
-    if (tracker.evaluations() > 0) save(false);
+    if (tracker_->evaluations() > 0) save(false);
     throw;
   }
   std::signal(SIGINT, previous);
-  if (!opt.quiet && tty) std::cerr << "\n";
+  if (!opt_.quiet && tty_) std::cerr << "\n";
   const bool interrupted = g_interrupt.load();
-  doc["stages"] = result.notes;
+  doc_["stages"] = result_.notes;
   save(false);
-  if (!tracker.has_best()) throw RunError("no evaluation was made");
+  if (!tracker_->has_best()) throw RunError("no evaluation was made");
   if (interrupted) {
-    std::cerr << "tune: interrupted after " << tracker.evaluations() << " evaluations; " << json_path.string()
+    std::cerr << "tune: interrupted after " << tracker_->evaluations() << " evaluations; " << json_path_.string()
               << " is saved: continue with the same command and --resume\n";
     throw RunError("interrupted");
   }
+}
 
-  // --- default and tuned, on the training and held-out seeds -----------------------------
-  const Point best_u = tracker.best().x;
-  const auto best_overrides = setup.space.overrides(best_u);
-  ReportInput rep;
-  const Point start_u = setup.space.start_unit();
-  const PointDetail* start_detail = problem.detail(start_u);
-  if (setup.space.start_is_scene() && start_detail && start_detail->error.empty()) {
-    rep.default_train = {start_detail->seeds, start_detail->score};
+// --- default and tuned, on the training and held-out seeds -----------------------------
+void TuneRun::evaluate() {
+  best_u_ = tracker_->best().x;
+  best_overrides_ = setup_.space.overrides(best_u_);
+  const Point start_u = setup_.space.start_unit();
+  const PointDetail* start_detail = problem_->detail(start_u);
+  if (setup_.space.start_is_scene() && start_detail && start_detail->error.empty()) {
+    rep_.default_train = {start_detail->seeds, start_detail->score};
   } else {
-    if (!opt.quiet) std::cerr << "tune: the scene's own values lie outside the space (or differ between matches): running the default on the training seeds\n";
-    const auto runs = problem.run_configs({{}}, {"default"}, seeds, (out / "train").string());
-    rep.default_train = {runs[0], score(objective, runs[0])};
+    if (!opt_.quiet) std::cerr << "tune: the scene's own values lie outside the space (or differ between matches): running the default on the training seeds\n";
+    const auto runs = problem_->run_configs({{}}, {"default"}, seeds_, (out_ / "train").string());
+    rep_.default_train = {runs[0], score(objective_, runs[0])};
   }
-  const PointDetail* best_detail = problem.detail(best_u);
-  if (best_detail && best_detail->error.empty()) rep.tuned_train = {best_detail->seeds, best_detail->score};
-  if (!holdout.empty()) {
-    if (!opt.quiet) std::cerr << "tune: default and tuned on the held-out seeds " << seeds_compact(holdout) << "\n";
-    const auto runs = problem.run_configs({{}, best_overrides}, {"default", "tuned"}, holdout, (out / "holdout").string());
-    rep.default_hold = {runs[0], score(objective, runs[0])};
-    rep.tuned_hold = {runs[1], score(objective, runs[1])};
-    doc["holdout"] = {{"seeds", holdout},
-                      {"default", side_json(holdout, runs[0], rep.default_hold.score)},
-                      {"tuned", side_json(holdout, runs[1], rep.tuned_hold.score)}};
+  const PointDetail* best_detail = problem_->detail(best_u_);
+  if (best_detail && best_detail->error.empty()) rep_.tuned_train = {best_detail->seeds, best_detail->score};
+  if (!holdout_.empty()) {
+    if (!opt_.quiet) std::cerr << "tune: default and tuned on the held-out seeds " << seeds_compact(holdout_) << "\n";
+    const auto runs = problem_->run_configs({{}, best_overrides_}, {"default", "tuned"}, holdout_, (out_ / "holdout").string());
+    rep_.default_hold = {runs[0], score(objective_, runs[0])};
+    rep_.tuned_hold = {runs[1], score(objective_, runs[1])};
+    doc_["holdout"] = {{"seeds", holdout_},
+                       {"default", side_json(holdout_, runs[0], rep_.default_hold.score)},
+                       {"tuned", side_json(holdout_, runs[1], rep_.tuned_hold.score)}};
   }
-  doc["default_train"] = side_json(seeds, rep.default_train.runs, rep.default_train.score);
+  doc_["default_train"] = side_json(seeds_, rep_.default_train.runs, rep_.default_train.score);
+}
 
-  // --- the tuned preset -------------------------------------------------------------------
-  SceneOptions tuned_opts = setup.base;
-  for (const auto& ov : best_overrides) tuned_opts.overrides.push_back(ov);
-  const LoadedScene tuned_scene = load_scene(opt.scene, tuned_opts, registry);
-  const ConfigNode* groups = tuned_scene.tree.get("groups");
-  std::vector<std::pair<std::string, std::string>> presets;  // (file name, yaml)
-  std::string header = "# " + base_name + " tuned by `gibbsflock tune` on " + scene_name + " (training seeds " +
-                       seeds_compact(seeds) + "; " + opt.out + "/tuning.json, report.md).\n";
-  header += "# Use: GIBBSFLOCK_PRESET_PATH=" + (out / "controllers").string() + " gibbsflock run " + opt.scene +
-            " --controller " + tuned_name + "\n";
-  for (size_t i = 0; i < setup.space.size(); ++i)
-    header += "# " + setup.space.dims[i].path + ": " + format_double(setup.space.dims[i].start) + " -> " +
-              setup.space.dims[i].format(setup.space.to_physical(best_u)[i]) + "\n";
-  json group_presets = json::array();  // which tuned preset each group runs (compare --tuned reads it)
-  if (groups && groups->is_seq() && !groups->items.empty()) {
-    std::string first;
-    for (size_t gi = 0; gi < groups->items.size(); ++gi) {
-      const ConfigNode* c = groups->items[gi].get("controller");
-      if (!c) continue;
-      validate_plugin(*c, "controller", registry, "controller");
-      const std::string yaml = emit_config_yaml(*c);
-      const ConfigNode* n = groups->items[gi].get("name");
-      const std::string g = n && n->is_scalar() ? n->scalar : std::to_string(gi);
-      if (gi == 0) {
-        first = yaml;
-        presets.emplace_back(tuned_name + ".yaml", header + yaml);
-        group_presets.push_back({{"group", g}, {"preset", tuned_name}});
-      } else if (yaml != first) {
-        presets.emplace_back(tuned_name + "_" + g + ".yaml", header + "# (group " + g + ": differs from the first group)\n" + yaml);
-        group_presets.push_back({{"group", g}, {"preset", tuned_name + "_" + g}});
-      } else {
-        group_presets.push_back({{"group", g}, {"preset", tuned_name}});
-      }
-    }
-  }
-  fs::create_directories(out / "controllers", ec);
-  for (const auto& [file, yaml] : presets) write_file_atomic((out / "controllers" / file).string(), yaml);
-  if (presets.size() > 1) doc["preset"]["per_group"] = true;
-  doc["preset"]["groups"] = group_presets;
-  // Did every group start from the preset `base_name`? Not when the tune ran the scene's own
-  // controllers (no --controller, no `preset:` in the space) and the groups' controllers differ, nor
-  // when a --set gave a group another controller: then no single default exists to set beside the
-  // tuned preset, and compare --tuned refuses.
-  bool default_uniform = !controller.empty();
-  bool set_replaces_controller = false;  // e.g. --set groups.orange.controller=olfati_saber
-  for (const auto& ov : setup.base.overrides) {
-    const std::string& p = ov.path;
-    const auto a = p.find('.'), b = a == std::string::npos ? a : p.find('.', a + 1);
-    if (p.compare(0, a, "groups") == 0 && b != std::string::npos && p.substr(b + 1) == "controller") set_replaces_controller = true;
-  }
-  if (set_replaces_controller) {
-    default_uniform = false;
-  } else if (!default_uniform) {
-    try {
-      SceneOptions ob = setup.base;
-      ob.controller = base_name;
-      const LoadedScene plain = load_scene(opt.scene, ob, registry);
-      const ConfigNode* pg = plain.tree.get("groups");
-      const ConfigNode* sg = scene.tree.get("groups");
-      default_uniform = pg && sg && pg->is_seq() && sg->is_seq() && pg->items.size() == sg->items.size();
-      for (size_t gi = 0; default_uniform && gi < sg->items.size(); ++gi) {
-        const ConfigNode* a = sg->items[gi].get("controller");
-        const ConfigNode* b = pg->items[gi].get("controller");
-        default_uniform = a && b && emit_config_yaml(*a) == emit_config_yaml(*b);
-      }
-    } catch (const ConfigError&) {
-      default_uniform = false;  // base_name is no preset (inline controllers)
-    }
-  }
-  doc["preset"]["default_uniform"] = default_uniform;
+// --- the tuned preset (tuned_preset.cpp) ---------------------------------------------------
+void TuneRun::write_presets() {
+  TunedPresetInput in{opt_, registry_, setup_, scene_, controller_, base_name_, tuned_name_, scene_name_, seeds_, best_u_};
+  write_tuned_presets(in, doc_["preset"]);
+}
 
-  // --- tuning.json, report.md, figure ----------------------------------------------------
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  doc["wall_seconds"] = wall;
-  save(true);
-  rep.scene_file = opt.scene;
-  rep.scene_name = scene_name;
-  rep.controller = base_name;
-  rep.command = opt.command_line;
-  rep.backend = backend.text;
-  rep.objective_file = objective_file;
-  rep.space_file = space_file;
-  rep.out_dir = opt.out;
-  rep.preset_name = tuned_name;
-  rep.notes = result.notes;
-  rep.budget = opt.budget;
-  rep.evaluations = tracker.evaluations();
-  rep.simulated = problem.simulated_points();
-  rep.recorded = tracker.evaluations() - problem.simulated_points();
-  rep.best_index = tracker.best().index;
-  rep.wall_seconds = wall;
-  rep.objective = objective;
-  rep.space = setup.space;
-  rep.tuned = setup.space.to_physical(best_u);
-  rep.seeds = seeds;
-  rep.holdout = holdout;
-  write_file_atomic((out / "report.md").string(), report_markdown(rep));
-  fs::remove_all(out / "work", ec);
+// --- tuning.json, report.md, figure ----------------------------------------------------
+void TuneRun::write_report(double wall) {
+  rep_.scene_file = opt_.scene;
+  rep_.scene_name = scene_name_;
+  rep_.controller = base_name_;
+  rep_.command = opt_.command_line;
+  rep_.backend = backend_.text;
+  rep_.objective_file = objective_file_;
+  rep_.space_file = space_file_;
+  rep_.out_dir = opt_.out;
+  rep_.preset_name = tuned_name_;
+  rep_.notes = result_.notes;
+  rep_.budget = opt_.budget;
+  rep_.evaluations = tracker_->evaluations();
+  rep_.simulated = problem_->simulated_points();
+  rep_.recorded = tracker_->evaluations() - problem_->simulated_points();
+  rep_.best_index = tracker_->best().index;
+  rep_.wall_seconds = wall;
+  rep_.objective = objective_;
+  rep_.space = setup_.space;
+  rep_.tuned = setup_.space.to_physical(best_u_);
+  rep_.seeds = seeds_;
+  rep_.holdout = holdout_;
+  write_file_atomic((out_ / "report.md").string(), report_markdown(rep_));
+  std::error_code ec;
+  fs::remove_all(out_ / "work", ec);
+}
 
+void TuneRun::print_summary() const {
   auto objective_text = [](const ReportSide& s) { return s.runs.empty() ? std::string("-") : format_double(s.score.objective); };
   auto events = [](const ReportSide& s) {
     double v = 0;
     for (const auto& m : s.runs) v += m.count("collision_events") ? m.at("collision_events") : 0.0;
     return s.runs.empty() ? std::string("-") : std::to_string(static_cast<long long>(v));
   };
-  std::cout << "tuned " << base_name << " on " << scene_name << ": " << tracker.evaluations() << " evaluations, best #"
-            << tracker.best().index << "\n";
-  for (const auto& n : result.notes) std::cout << "  " << n << "\n";
-  std::cout << "objective (lower is better)  training: default " << objective_text(rep.default_train) << " -> tuned "
-            << objective_text(rep.tuned_train) << "   held-out: default " << objective_text(rep.default_hold) << " -> tuned "
-            << objective_text(rep.tuned_hold) << "\n";
-  std::cout << "safety violation events  training: default " << events(rep.default_train) << ", tuned "
-            << events(rep.tuned_train) << "   held-out: default " << events(rep.default_hold) << ", tuned "
-            << events(rep.tuned_hold) << "\n";
-  std::cout << "preset: " << (out / "controllers" / (tuned_name + ".yaml")).string() << "\n";
-  std::cout << "use: GIBBSFLOCK_PRESET_PATH=" << (out / "controllers").string() << " gibbsflock run " << opt.scene
-            << " --controller " << tuned_name << "\n";
-  std::cout << "report: " << (out / "report.md").string() << ", " << json_path.string() << "\n";
-  if (!opt.figures) return 0;
+  std::cout << "tuned " << base_name_ << " on " << scene_name_ << ": " << tracker_->evaluations() << " evaluations, best #"
+            << tracker_->best().index << "\n";
+  for (const auto& n : result_.notes) std::cout << "  " << n << "\n";
+  std::cout << "objective (lower is better)  training: default " << objective_text(rep_.default_train) << " -> tuned "
+            << objective_text(rep_.tuned_train) << "   held-out: default " << objective_text(rep_.default_hold) << " -> tuned "
+            << objective_text(rep_.tuned_hold) << "\n";
+  std::cout << "safety violation events  training: default " << events(rep_.default_train) << ", tuned "
+            << events(rep_.tuned_train) << "   held-out: default " << events(rep_.default_hold) << ", tuned "
+            << events(rep_.tuned_hold) << "\n";
+  std::cout << "preset: " << (out_ / "controllers" / (tuned_name_ + ".yaml")).string() << "\n";
+  std::cout << "use: GIBBSFLOCK_PRESET_PATH=" << (out_ / "controllers").string() << " gibbsflock run " << opt_.scene
+            << " --controller " << tuned_name_ << "\n";
+  std::cout << "report: " << (out_ / "report.md").string() << ", " << json_path_.string() << "\n";
+}
+
+int TuneRun::emit() {
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
+  doc_["wall_seconds"] = wall;
+  save(true);
+  write_report(wall);
+  print_summary();
+  if (!opt_.figures) return 0;
   const std::string script = find_tuning_file("", "plot_convergence.py");
   if (script.empty()) {
     std::cerr << "error: tuning/plot_convergence.py not found; no figure written\n";
     return 6;
   }
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + opt.out + "'";
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + opt_.out + "'";
   if (std::system(cmd.c_str()) != 0) {
     std::cerr << "error: the figure script failed (" << cmd << "); tuning.json and report.md are complete\n";
     return 6;
   }
-  std::cout << "figure: " << (out / "fig_convergence.png").string() << "\n";
+  std::cout << "figure: " << (out_ / "fig_convergence.png").string() << "\n";
   return 0;
-}
-
-namespace {
-
-// A folder name made fit for a label (labels name result folders and table columns).
-std::string plain_label(const std::string& s) {
-  std::string r;
-  for (char c : s) r += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.') ? c : '_';
-  while (!r.empty() && (r[0] == '.' || r[0] == '-')) r.erase(0, 1);
-  return r.empty() ? std::string("tune") : r;
 }
 
 }  // namespace
 
-TunedComparison add_tuned_controllers(const std::vector<std::string>& dirs, std::vector<std::string>& controllers) {
-  struct Tuned {
-    std::string dir, base, name, label;
-    std::vector<std::pair<std::string, std::string>> groups;  // (group, preset) where it is not `name`
-  };
-  std::vector<Tuned> tuned;
-  for (const auto& d : dirs) {
-    const SourceLoc where{"--tuned " + d, 0, 0};
-    const fs::path j = fs::path(d) / "tuning.json";
-    std::error_code ec;
-    if (!fs::is_regular_file(j, ec))
-      throw ConfigError(where, "", "no tuning.json in " + d + " (a folder written by `gibbsflock tune`)");
-    json doc;
-    try {
-      doc = json::parse(read_text(j.string()));
-    } catch (const std::exception& e) {
-      throw ConfigError(SourceLoc{j.string(), 0, 0}, "", std::string("cannot read: ") + e.what());
-    }
-    Tuned t;
-    t.dir = fs::absolute(fs::path(d) / "controllers").lexically_normal().string();
-    try {
-      const json& p = doc.at("preset");
-      t.base = p.at("base").get<std::string>();
-      t.name = p.at("name").get<std::string>();
-      if (!p.value("default_uniform", true))
-        throw ConfigError(where, "", "the tune's groups did not all start from one controller (the scene's own "
-                                     "controllers differ between groups, or a --set replaced a group's controller), so there "
-                                     "is no single default to compare the tuned presets with; tune with --controller PRESET "
-                                     "(or a space with `preset:`), or run the presets by hand with --set "
-                                     "groups.NAME.controller=PRESET");
-      if (p.contains("groups")) {
-        for (const auto& g : p.at("groups")) {
-          const std::string preset = g.at("preset").get<std::string>();
-          if (preset != t.name) t.groups.emplace_back(g.at("group").get<std::string>(), preset);
-        }
-      } else if (p.value("per_group", false)) {
-        throw ConfigError(where, "", "the tune wrote one preset per group, but its tuning.json (from an older gibbsflock) "
-                                     "does not say which group runs which; re-run the tune");
-      }
-    } catch (const json::exception& e) {
-      throw ConfigError(SourceLoc{j.string(), 0, 0}, "preset", std::string("not a tuning.json of `gibbsflock tune`: ") + e.what());
-    }
-    for (const std::string& preset : [&] {
-           std::vector<std::string> all{t.name};
-           for (const auto& g : t.groups) all.push_back(g.second);
-           return all;
-         }())
-      if (!fs::is_regular_file(fs::path(t.dir) / (preset + ".yaml"), ec))
-        throw ConfigError(where, "", "the tuned preset " + (fs::path(t.dir) / (preset + ".yaml")).string() +
-                                         " is missing (did the tune finish?)");
-    tuned.push_back(std::move(t));
-  }
-  // Labels: the tuned preset's name, unless two folders tune the same controller (or the name is
-  // already listed); then the name plus the folder's name, plus a number if that still clashes.
-  std::set<std::string> taken(controllers.begin(), controllers.end());
-  for (const auto& t : tuned) taken.insert(t.base);
-  for (auto& t : tuned) {
-    const size_t same = std::count_if(tuned.begin(), tuned.end(), [&](const Tuned& o) { return o.name == t.name; });
-    std::string label = t.name;
-    if (same > 1 || taken.count(label)) label = t.name + "_" + plain_label(fs::path(t.dir).parent_path().filename().string());
-    const std::string stem = label;
-    for (int k = 2; taken.count(label); ++k) label = stem + "_" + std::to_string(k);
-    taken.insert(label);
-    t.label = label;
-  }
-  TunedComparison out;
-  for (const auto& t : tuned) {
-    out.preset_files[t.label] = (fs::path(t.dir) / (t.name + ".yaml")).string();
-    for (const auto& [group, preset] : t.groups) {
-      const std::string key = t.label + "@" + group;  // not a name a preset file or a label can have
-      out.preset_files[key] = (fs::path(t.dir) / (preset + ".yaml")).string();
-      out.group_controllers[t.label][group] = key;
-    }
-    out.sources[t.label] = out.preset_files[t.label];
-    // Side by side: the tuned preset right after its default (added when missing) and its other tunes.
-    auto it = std::find(controllers.begin(), controllers.end(), t.base);
-    if (it == controllers.end()) {
-      controllers.push_back(t.base);
-      it = controllers.end() - 1;
-    }
-    ++it;
-    while (it != controllers.end() && it->rfind(t.base + "_tuned", 0) == 0) ++it;
-    controllers.insert(it, t.label);
-  }
-  return out;
+int run_tune(const TuneOptions& opt, Registry& registry) {
+  TuneRun run(opt, registry);
+  return run.run();
 }
 
 }  // namespace gibbsflock::tuning
