@@ -64,7 +64,10 @@ int main(int argc, char** argv) {
   }
 
   cli::Context ctx{registry, plugin_paths, argc, argv, commands};
-  install_interrupt_handlers();
+  // A run ends honestly on SIGINT/SIGTERM. Not `node` (it polls no flag: the launcher's SIGTERM
+  // must end it) nor `launch` (it forwards the signal to its children itself).
+  for (const auto& [sub, action] : actions)
+    if (sub->parsed() && sub->get_name() != "node" && sub->get_name() != "launch") install_interrupt_handlers();
   return cli::run_guarded([&] {
     for (const auto& [lib, why] : registry.load_failures()) std::cerr << "warning: " << why << "\n";
     for (const auto& [sub, action] : actions)

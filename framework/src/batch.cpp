@@ -56,6 +56,7 @@ std::vector<RunResult> run_batch(const std::vector<BatchJob>& jobs, const Regist
   std::vector<RunResult> results(jobs.size());
   std::vector<std::string> errors(jobs.size());
   std::atomic<size_t> next{0}, done{0};
+  std::atomic<bool> stopped{false};
   std::mutex mu;
   auto worker = [&] {
     while (true) {
@@ -68,7 +69,8 @@ std::vector<RunResult> run_batch(const std::vector<BatchJob>& jobs, const Regist
       try {
         results[k] = run_scene(jobs[k].scene, registry, o);
       } catch (const RunInterrupted&) {
-        return;  // the folder is marked interrupted; the batch ends below
+        stopped = true;  // the folder is marked interrupted; the batch ends below
+        return;
       } catch (const std::exception& e) {
         errors[k] = jobs[k].out_dir + ": " + e.what();
       }
@@ -83,7 +85,9 @@ std::vector<RunResult> run_batch(const std::vector<BatchJob>& jobs, const Regist
   std::vector<std::thread> pool;
   for (int t = 0; t < n; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
-  if (interrupt_requested()) throw RunInterrupted(static_cast<int64_t>(done.load()));
+  if (stopped || (interrupt_requested() && done.load() < jobs.size()))
+    throw RunInterrupted("interrupted after " + std::to_string(done.load()) + " of " + std::to_string(jobs.size()) +
+                         " runs");
   for (const auto& e : errors)
     if (!e.empty()) throw RunErrorInBatch(e);
   return results;

@@ -61,7 +61,7 @@ class ResultFolder {
   ResultFolder(const std::string& dir, bool force, const LoadedScene& scene, const Simulation& sim) : dir_(dir) {
     prepare_output_dir(dir, force);
     status(json{{"status", "running"}});
-    write_file_atomic(path(".space_for_status"), std::string(kStatusReserve, '\0'));
+    write_file_atomic(path(".space_for_status"), std::string(kStatusReserve, 'x'));  // not zeros: no compression
     try {
       write_file_atomic(path("config.yaml"), effective_config_yaml(scene));
       write_file_atomic(path("scene.json"), sim.scene_geometry_json());
@@ -80,33 +80,45 @@ class ResultFolder {
     sim.add_observer(&*trajectory_);
     sim.add_observer(&*distances_);
   }
+  // metrics.json first, then the recordings get their final names, then the status: whatever
+  // fails on the way, failed() takes the folder back to a failed one.
   void complete(const RunResult& r) {
     close();
     release();
+    write_file_atomic(path("metrics.json"), r.metrics_json);
     for (const char* name : {"trajectory.csv", "distances.csv"}) {
       std::error_code ec;
       fs::rename(path(std::string(name) + ".partial"), path(name), ec);
       if (ec) throw OutputError("cannot finish " + path(name) + ": " + ec.message());
     }
-    write_file_atomic(path("metrics.json"), r.metrics_json);
     status(json{{"status", "complete"}, {"success", r.success}});
   }
+  // Never a metrics.json or a final-named recording in a failed folder.
   void failed(const std::string& what) noexcept {
     try {
       close();
     } catch (...) {
     }
     release();
+    std::error_code ec;
+    fs::remove(path("metrics.json"), ec);
+    for (const char* name : {"trajectory.csv", "distances.csv"})
+      if (fs::exists(path(name), ec)) fs::rename(path(name), path(std::string(name) + ".partial"), ec);
     try {
       status(json{{"status", "failed"}, {"error", what}});
       write_file_atomic(path("FAILED"), what + "\n");
     } catch (...) {
     }
   }
-  void interrupted(int64_t step) {
-    close();
-    release();
-    status(json{{"status", "interrupted"}, {"step", step}});
+  // `steps` steps were done (0 .. steps-1 are in the partial recordings).
+  void interrupted(int64_t steps) noexcept {
+    try {
+      close();
+      release();
+      status(json{{"status", "interrupted"}, {"step", steps}});
+    } catch (const std::exception& e) {
+      failed(std::string("interrupted after ") + std::to_string(steps) + " steps, then: " + e.what());
+    }
   }
 
  private:
@@ -144,14 +156,18 @@ void check_recording_fits(const LoadedScene& scene, const std::string& dir) {
 
 void write_file_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
+  std::error_code ec;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw OutputError("cannot write " + path);
     out << text;
     out.flush();
-    if (!out) throw OutputError("error writing " + path + " (disk full or file system error)");
+    if (!out) {
+      out.close();
+      fs::remove(tmp, ec);
+      throw OutputError("error writing " + path + " (disk full or file system error)");
+    }
   }
-  std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) throw OutputError("cannot write " + path + ": " + ec.message());
 }
@@ -166,7 +182,7 @@ void prepare_output_dir(const std::string& dir, bool force) {
       for (const auto& e : fs::directory_iterator(dir, ec)) {
         const std::string name = e.path().filename().string();
         bool ours = name.rfind("reference_", 0) == 0 || name.rfind("fig_", 0) == 0;
-        for (const char* f : kResultFiles) ours = ours || name == f;
+        for (const char* f : kResultFiles) ours = ours || name == f || name == std::string(f) + ".tmp";
         if (ours) fs::remove_all(e.path(), ec);
       }
     }
@@ -195,6 +211,38 @@ uint64_t projected_recording_bytes(const LoadedScene& scene) {
   return bytes >= 1.8e19 ? UINT64_MAX : static_cast<uint64_t>(bytes);
 }
 
+namespace {
+void stop_commands(Simulation& sim) noexcept {
+  try {
+    sim.stop_commands();
+  } catch (...) {
+  }
+}
+
+// The steps, then the metrics; the in-memory sink and the caller's observers are attached here.
+void fly(Simulation& sim, const RunOptions& options, RunResult& r) {
+  std::optional<MemoryRecorder> memory;
+  if (options.keep_trajectory) {
+    memory.emplace(r.trajectory, sim.robot_count(), sim.scene().settings().record_every, sim.total_steps());
+    sim.add_observer(&*memory);
+  }
+  for (StepObserver* o : options.observers) sim.add_observer(o);
+  sim.start_commands();
+  const auto t0 = std::chrono::steady_clock::now();  // the wall time of the run, not of waiting for nodes
+  while (sim.step_index() < sim.total_steps()) {
+    sim.step();
+    if (options.progress) options.progress(sim.step_index(), sim.total_steps());
+    if (interrupt_requested()) throw RunInterruptedAt(sim.step_index());
+  }
+  sim.finish();
+  sim.stop_commands();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.metrics = sim.metrics().result(sim, wall);
+  r.metrics_json = to_json(r.metrics);
+  r.success = r.metrics.success;
+}
+}  // namespace
+
 RunResult run_scene(const LoadedScene& scene, const Registry& registry, const RunOptions& options) {
   // An existing result folder and a recording that cannot fit are refused before anything is
   // built; the simulation (plugins, planners, start checks) is built before the folder is
@@ -212,51 +260,17 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
   }
   RunResult r;
   r.out_dir = options.out_dir;
-  std::optional<MemoryRecorder> memory;
-  if (options.keep_trajectory) {
-    memory.emplace(r.trajectory, sim.robot_count(), sim.scene().settings().record_every, sim.total_steps());
-    sim.add_observer(&*memory);
-  }
-  for (StepObserver* o : options.observers) sim.add_observer(o);
-  auto t0 = std::chrono::steady_clock::now();
   try {
-    if (options.transport) {
-      options.transport->start(sim);
-      t0 = std::chrono::steady_clock::now();  // the wall time of the run, not of waiting for the nodes
-    }
-    while (sim.step_index() < sim.total_steps()) {
-      sim.step();
-      if (options.progress) options.progress(sim.step_index(), sim.total_steps());
-      if (interrupt_requested()) throw RunInterrupted(sim.step_index());
-    }
-    sim.finish();
-    if (options.transport) options.transport->stop(sim);
-  } catch (const RunInterrupted& e) {
-    try {
-      if (options.transport) options.transport->stop(sim);
-    } catch (...) {
-    }
-    if (folder) folder->interrupted(e.step());
+    fly(sim, options, r);
+    if (folder) folder->complete(r);
+  } catch (const RunInterruptedAt& e) {
+    stop_commands(sim);
+    if (folder) folder->interrupted(e.steps());
     throw;
   } catch (const std::exception& e) {
-    try {
-      if (options.transport) options.transport->stop(sim);
-    } catch (...) {
-    }
+    stop_commands(sim);
     if (folder) folder->failed(e.what());
     throw;
-  }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.metrics = sim.metrics().result(sim, wall);
-  r.metrics_json = to_json(r.metrics);
-  r.success = r.metrics.success;
-  if (folder) {
-    try {
-      folder->complete(r);
-    } catch (const std::exception& e) {
-      folder->failed(e.what());
-      throw;
-    }
   }
   return r;
 }

@@ -35,16 +35,22 @@ for sig in INT TERM; do
   check "SIG$sig: exit 130 (got $rc)" [ "$rc" = 130 ]
   check "SIG$sig: status interrupted with its step" grep -q '"status": "interrupted"' "$d/status.json"
   step=$(sed -n 's/.*"step": \([0-9]*\).*/\1/p' "$d/status.json")
-  check "SIG$sig: stopped mid-way (step $step of 1600)" [ -n "$step" ] && [ "$step" -gt 0 ] && [ "$step" -lt 1600 ]
+  check "SIG$sig: stopped mid-way ($step of 1600 steps)" [ -n "$step" ] && check "SIG$sig: 0 < $step < 1600" [ "$step" -gt 0 -a "$step" -lt 1600 ]
   rows=$(($(wc -l < "$d/trajectory.csv.partial") - 1))
   check "SIG$sig: the partial trajectory holds steps 0..$((step - 1)) of 8 robots ($rows rows)" [ "$rows" = $((8 * step)) ]
-  check "SIG$sig: no metrics.json and no trajectory.csv" [ ! -e "$d/metrics.json" ] && [ ! -e "$d/trajectory.csv" ]
-  check "SIG$sig: the message says interrupted" grep -q "interrupted after step $step" "$d.err"
+  drows=$(($(wc -l < "$d/distances.csv.partial") - 1))
+  check "SIG$sig: the partial distances too ($drows rows)" [ "$drows" = $((8 * step)) ]
+  check "SIG$sig: whole rows (the files end with a newline)" [ "$(tail -c 1 "$d/trajectory.csv.partial" | od -An -c | tr -d ' ')" = '\n' ]
+  check "SIG$sig: no metrics.json" [ ! -e "$d/metrics.json" ]
+  check "SIG$sig: no trajectory.csv" [ ! -e "$d/trajectory.csv" ]
+  check "SIG$sig: the space kept for the status is released" [ ! -e "$d/.space_for_status" ]
+  check "SIG$sig: the message says interrupted" grep -q "interrupted after $step steps" "$d.err"
 done
 
 d="$WORK/twice"
 interrupt INT 2 "$d"; rc=$?
 check "two SIGINTs: exit 130 at once (got $rc)" [ "$rc" = 130 ]
+check "two SIGINTs: no metrics.json" [ ! -e "$d/metrics.json" ]
 
 # 1e12 s of doors: about 2e13 rows; refused before the folder is made.
 d="$WORK/huge"
@@ -62,7 +68,9 @@ if mount -t tmpfs -o size=2500k tmpfs "$WORK/small" 2>/dev/null; then
   check "disk full: exit 5 (got $rc)" [ "$rc" = 5 ]
   check "disk full: the message names the file" grep -q "error writing .*\.csv" <<<"$out"
   check "disk full: status failed naming the file" grep -q '"status": "failed"' "$d/status.json"
-  check "disk full: FAILED and no metrics.json" [ -e "$d/FAILED" ] && [ ! -e "$d/metrics.json" ]
+  check "disk full: FAILED" [ -e "$d/FAILED" ]
+  check "disk full: no metrics.json, no trajectory.csv" [ ! -e "$d/metrics.json" -a ! -e "$d/trajectory.csv" ]
+  check "disk full: no temporary file left" bash -c "! ls '$d'/*.tmp 2>/dev/null | grep -q ."
 else
   echo "skipped: the full-disk case needs root to mount a tmpfs"
 fi

@@ -73,7 +73,7 @@ std::vector<PointResult> Tracker::evaluate(const std::vector<Point>& xs_in) {
     }
   }
   if (fresh.empty()) return out;
-  if (evaluations() + static_cast<int>(fresh.size()) > limit_ || (interrupt_ && interrupt_->load())) {
+  if (evaluations() + static_cast<int>(fresh.size()) > limit_ || (interruptible_ && interrupt_requested())) {
     refused_ = true;
     for (size_t i = 0; i < xs.size(); ++i)
       if (slot[i] >= 0) out[i] = PointResult{false, kFailedValue, {}};

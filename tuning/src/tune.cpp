@@ -36,12 +36,6 @@ namespace gibbsflock::tuning {
 
 namespace {
 
-std::atomic<bool> g_interrupt{false};
-// First Ctrl-C: stop after the running evaluation and save; a second one quits at once.
-extern "C" void on_sigint(int) {
-  if (g_interrupt.exchange(true)) _exit(130);
-}
-
 // FNV-1a: a stable digest of the scene and preset files (resume refuses changed inputs).
 std::string digest(const std::vector<std::string>& files) {
   uint64_t h = 1469598103934665603ull;
@@ -155,6 +149,7 @@ class TuneRun {
   void start_doc();
   json evaluations_json() const;
   void save(bool complete);
+  void print_interrupted() const;
   void on_evaluation(const Tracker& t, const TrackedEvaluation& e);
   void search();
   void evaluate();
@@ -353,6 +348,12 @@ json TuneRun::evaluations_json() const {
   return ev;
 }
 
+// SIGINT/SIGTERM (gibbsflock/interrupt.hpp): the evaluations so far are saved; --resume goes on.
+void TuneRun::print_interrupted() const {
+  std::cerr << "tune: interrupted after " << tracker_->evaluations() << " evaluations; " << json_path_.string()
+            << " is saved: continue with the same command and --resume\n";
+}
+
 void TuneRun::save(bool complete) {
   doc_["evaluations"] = evaluations_json();
   doc_["evaluations_used"] = tracker_->evaluations();
@@ -407,7 +408,7 @@ void TuneRun::search() {
   problem_ = std::make_unique<SimulationProblem>(setup_, registry_, seeds_, opt_.threads, (out_ / "work").string());
   problem_->preload(recorded_);
   tracker_ = std::make_unique<Tracker>(*problem_);
-  tracker_->set_interrupt(&g_interrupt);
+  tracker_->set_interruptible(true);
   BackendOptions bo;
   bo.budget = opt_.budget;
   bo.seed = opt_.tuner_seed;
@@ -421,25 +422,25 @@ void TuneRun::search() {
   last_eval_ = last_save_;
   tracker_->on_evaluation = [this](const Tracker& t, const TrackedEvaluation& e) { on_evaluation(t, e); };
 
-  g_interrupt.store(false);
-  auto previous = std::signal(SIGINT, on_sigint);
   try {
     result_ = run_backend(*tracker_, setup_.space.start_unit(), backend_, bo, objective_.loss, objective_.loss_scale);
+  } catch (const RunInterrupted&) {
+    // A run of the batch was stopped by the signal: its evaluation is not counted.
+    if (tracker_->evaluations() > 0) save(false);
+    print_interrupted();
+    throw;
   } catch (...) {
-    std::signal(SIGINT, previous);
     if (tracker_->evaluations() > 0) save(false);
     throw;
   }
-  std::signal(SIGINT, previous);
   if (!opt_.quiet && tty_) std::cerr << "\n";
-  const bool interrupted = g_interrupt.load();
+  const bool interrupted = interrupt_requested();
   doc_["stages"] = result_.notes;
   save(false);
   if (!tracker_->has_best()) throw RunError("no evaluation was made");
   if (interrupted) {
-    std::cerr << "tune: interrupted after " << tracker_->evaluations() << " evaluations; " << json_path_.string()
-              << " is saved: continue with the same command and --resume\n";
-    throw RunError("interrupted");
+    print_interrupted();
+    throw RunInterrupted("tune: interrupted after " + std::to_string(tracker_->evaluations()) + " evaluations");
   }
 }
 

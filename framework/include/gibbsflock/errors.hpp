@@ -20,15 +20,21 @@ class OutputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The run was stopped by SIGINT/SIGTERM after finishing step `step`: exit 130.
+// Stopped by SIGINT/SIGTERM (interrupt.hpp): exit 130.
 class RunInterrupted : public std::runtime_error {
  public:
-  explicit RunInterrupted(int64_t step)
-      : std::runtime_error("interrupted after step " + std::to_string(step)), step_(step) {}
-  int64_t step() const { return step_; }
+  using std::runtime_error::runtime_error;
+};
+
+// A run stopped by the signal once `steps` steps were done (steps 0 .. steps-1).
+class RunInterruptedAt : public RunInterrupted {
+ public:
+  explicit RunInterruptedAt(int64_t steps)
+      : RunInterrupted("interrupted after " + std::to_string(steps) + " steps"), steps_(steps) {}
+  int64_t steps() const { return steps_; }
 
  private:
-  int64_t step_;
+  int64_t steps_;
 };
 
 }  // namespace gibbsflock

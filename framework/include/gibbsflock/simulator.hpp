@@ -39,6 +39,9 @@ class Simulation {
   void step();
   // Perceives the final state and hands it to the observers (once, after the last step).
   void finish();
+  // The command source's start (e.g. waits for every robot's node) and stop (tells them to end).
+  void start_commands() { commands_->start(*this); }
+  void stop_commands() { commands_->stop(*this); }
   // Observers are called in the order added, after the built-in metrics (not owned).
   void add_observer(StepObserver* observer) { observers_.push_back(observer); }
 

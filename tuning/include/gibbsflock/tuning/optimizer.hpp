@@ -3,6 +3,8 @@
 // simulations, so the backends are tested on synthetic functions.
 #pragma once
 #include <atomic>
+
+#include "gibbsflock/interrupt.hpp"
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -82,11 +84,12 @@ class Tracker {
   PointResult evaluate_one(const Point& x) { return evaluate({x}).front(); }
 
   int evaluations() const { return static_cast<int>(history_.size()); }
-  bool exhausted() const { return evaluations() >= limit_ || refused_ || (interrupt_ && interrupt_->load()); }
+  bool exhausted() const { return evaluations() >= limit_ || refused_ || (interruptible_ && interrupt_requested()); }
   // A batch was refused for lack of budget.
   bool refused() const { return refused_; }
   void clear_refused() { refused_ = false; }
-  void set_interrupt(const std::atomic<bool>* flag) { interrupt_ = flag; }
+  // Stop at the next evaluation once SIGINT/SIGTERM was received (gibbsflock/interrupt.hpp).
+  void set_interruptible(bool on) { interruptible_ = on; }
 
   bool has_best() const { return best_ >= 0; }
   const TrackedEvaluation& best() const { return history_.at(static_cast<size_t>(best_)); }
@@ -98,7 +101,7 @@ class Tracker {
   Problem& inner_;
   int limit_ = 1 << 30;
   bool refused_ = false;
-  const std::atomic<bool>* interrupt_ = nullptr;
+  bool interruptible_ = false;
   std::string stage_ = "start";
   std::vector<TrackedEvaluation> history_;
   std::map<std::vector<uint64_t>, int> index_;  // exact bit pattern of x -> history index
