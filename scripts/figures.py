@@ -4,14 +4,14 @@
     /usr/bin/python3 scripts/figures.py RESULTS_DIR [--out DIR] [--quiet]
 
 RESULTS_DIR is one of
-  * a RUN folder (trajectory.csv, scene.json, metrics.json, reference_<group>.csv),
+  * a RUN folder (trajectory.csv, distances.csv, scene.json, metrics.json, reference_<group>.csv),
   * a COMPARISON folder (comparison.json, <controller>/seed<N>/ run folders),
   * a SWEEP folder (sweep.json).
 Every figure is written as fig_<name>.png and fig_<name>.svg into --out
 (default: RESULTS_DIR):
   fig_trajectories    3-D paths from the paper's two view angles, one column per controller
   fig_metrics         the paper's performance-comparison bars (mean +- std over seeds)
-  fig_min_distances   minimum robot-robot / static / dynamic distances over time
+  fig_min_distances   minimum robot-robot / static / dynamic distances over time (distances.csv)
   fig_sweep           t_cal_avg, r_dev and candidates per robot-step against the swept parameter
 
 Exit codes: 0 figures written, 2 invalid input (missing or malformed file, or
@@ -132,7 +132,7 @@ def load_scene(path):
                                        "z_max": float(get(sh, "z_max", path, "number", w))})
         else:
             warn(f"{path}: static[{k}] has shape {kind!r}, which this script cannot draw; it is left out "
-                 "of the figures and of the static distance")
+                 "of the drawings (distances come from distances.csv)")
     for src in s.get("sources", []) or []:
         for k, sh in enumerate(src.get("shapes", []) if isinstance(src, dict) else []):
             if isinstance(sh, dict) and sh.get("shape") == "moving_sphere":
@@ -164,14 +164,15 @@ def load_scene(path):
     return scene
 
 
-def load_trajectory(path):
-    """trajectory.csv -> dict(t [T], p [T, N, 3], ids [N], group [N] names)."""
+def read_robot_rows(path, values, what, blank_is_nan=False, missing_hint=""):
+    """A per-robot CSV (columns t, group, id and the float columns `values`) ->
+    (t [R], id [R], group names [R], values [R, len(values)]).  blank_is_nan: an empty field is NaN."""
     if not os.path.isfile(path):
-        partial = path + ".partial"
-        hint = " (only trajectory.csv.partial exists: the run did not finish)" if os.path.exists(partial) else ""
-        raise InputError(f"{path}: missing (trajectory written by gibbsflock run){hint}")
-    need = ["t", "group", "id", "px", "py", "pz"]
-    t, gname, rid, xyz = [], [], [], []
+        if os.path.exists(path + ".partial"):
+            missing_hint = f" (only {os.path.basename(path)}.partial exists: the run did not finish)"
+        raise InputError(f"{path}: missing ({what}){missing_hint}")
+    need = ["t", "group", "id"] + list(values)
+    t, gname, rid, vals = [], [], [], []
     try:
         with open(path, newline="") as f:
             reader = csv.reader(f)
@@ -182,7 +183,8 @@ def load_trajectory(path):
             missing = [c for c in need if c not in col]
             if missing:
                 raise InputError(f"{path}: header lacks column(s) {', '.join(missing)} (header: {','.join(header)})")
-            it, ig, ii, ix, iy, iz = (col[c] for c in need)
+            it, ig, ii = col["t"], col["group"], col["id"]
+            iv = [col[c] for c in values]
             width = len(header)
             for line, row in enumerate(reader, start=2):
                 if not row:
@@ -192,7 +194,7 @@ def load_trajectory(path):
                 try:
                     t.append(float(row[it]))
                     rid.append(int(row[ii]))
-                    xyz.append((float(row[ix]), float(row[iy]), float(row[iz])))
+                    vals.append([math.nan if blank_is_nan and not row[k].strip() else float(row[k]) for k in iv])
                 except ValueError as e:
                     raise InputError(f"{path}:{line}: {e}")
                 gname.append(row[ig])
@@ -200,8 +202,12 @@ def load_trajectory(path):
         raise InputError(f"{path}: cannot read: {e}")
     if not t:
         raise InputError(f"{path}: no data rows")
-    t = np.asarray(t)
-    rid = np.asarray(rid)
+    return np.asarray(t), np.asarray(rid), gname, np.asarray(vals, dtype=float).reshape(len(t), len(values))
+
+
+def robot_grid(path, t, rid, gname, vals):
+    """Rows of read_robot_rows -> (times [T], ids [N], group [N], grid [T, N, k]); exactly one row per robot
+    per recorded step, and each robot in one group."""
     times, ti = np.unique(t, return_inverse=True)
     ids, ii = np.unique(rid, return_inverse=True)
     count = np.zeros((len(times), len(ids)), dtype=int)
@@ -210,17 +216,45 @@ def load_trajectory(path):
         k, n = np.argwhere(count != 1)[0]
         raise InputError(f"{path}: robot {ids[n]} has {count[k, n]} rows at t = {times[k]:g} (expected one row "
                          "per robot per recorded step)")
-    p = np.full((len(times), len(ids), 3), np.nan)
-    p[ti, ii] = np.asarray(xyz)
+    grid = np.full((len(times), len(ids), vals.shape[1]), np.nan)
+    grid[ti, ii] = vals
     group = [None] * len(ids)
     for n, g in zip(ii, gname):
         if group[n] is None:
             group[n] = g
         elif group[n] != g:
             raise InputError(f"{path}: robot {ids[n]} appears in groups '{group[n]}' and '{g}'")
+    return times, ids, group, grid
+
+
+def load_trajectory(path):
+    """trajectory.csv -> dict(t [T], p [T, N, 3], ids [N], group [N] names)."""
+    rows = read_robot_rows(path, ["px", "py", "pz"], "trajectory written by gibbsflock run")
+    times, ids, group, p = robot_grid(path, *rows)
     if len(times) < 2:
         raise InputError(f"{path}: only one recorded time step, nothing to plot over time")
     return {"t": times, "p": p, "ids": ids, "group": group}
+
+
+DISTANCE_COLUMNS = {"nn": "nearest_neighbour", "static": "static_clearance", "other": "nearest_other_robot",
+                    "moving": "moving_clearance"}
+
+
+def load_distances(path, traj):
+    """distances.csv (the host's own distances, as its safety rules judge them) -> dict of [T, N] arrays
+    (metres, NaN where the host found nothing in range), keyed as DISTANCE_COLUMNS; rows must match
+    trajectory.csv's recorded steps and robots."""
+    rows = read_robot_rows(path, list(DISTANCE_COLUMNS.values()), "per-robot distances written by gibbsflock run",
+                           blank_is_nan=True,
+                           missing_hint="; a result folder written by an older gibbsflock build has none: run it "
+                                        "again with the current build")
+    times, ids, group, grid = robot_grid(path, *rows)
+    if (len(times) != len(traj["t"]) or not np.allclose(times, traj["t"], rtol=0.0, atol=1e-9)
+            or not np.array_equal(ids, traj["ids"]) or group != traj["group"]):
+        raise InputError(f"{path}: its times or robots differ from trajectory.csv ({len(times)} steps x "
+                         f"{len(ids)} robots against {len(traj['t'])} x {len(traj['ids'])}): the files do not "
+                         "belong to the same run")
+    return {key: grid[:, :, k] for k, key in enumerate(DISTANCE_COLUMNS)}
 
 
 def load_reference(path):
@@ -236,7 +270,7 @@ def load_reference(path):
 
 
 class Run:
-    """One run folder, with the distances the figures need."""
+    """One run folder: scene, metrics, trajectory and the host's distances (distances.csv)."""
 
     def __init__(self, folder, label=None, need_metrics=True):
         self.dir = folder
@@ -251,6 +285,7 @@ class Run:
         self.scene = load_scene(os.path.join(folder, "scene.json"))
         self.metrics = load_json(os.path.join(folder, "metrics.json"), "run metrics") if need_metrics else None
         self.traj = load_trajectory(os.path.join(folder, "trajectory.csv"))
+        self.dist = load_distances(os.path.join(folder, "distances.csv"), self.traj)
         names = [g["name"] for g in self.scene["groups"]]
         unknown = sorted(set(self.traj["group"]) - set(names))
         if unknown:
@@ -263,7 +298,6 @@ class Run:
             label = ctrls[0] if len(ctrls) == 1 else " + ".join(ctrls)
         self.label = label
         self.seed = self.metrics.get("seed") if self.metrics else None
-        self._distances = None
 
     def thresholds(self):
         """Collision thresholds [m]: from metrics.json when there, else 2 r_c, r_c, 2 r_c."""
@@ -275,75 +309,6 @@ class Run:
             if v is not None:
                 th[rule] = v
         return th
-
-    def distances(self):
-        if self._distances is None:
-            self._distances = compute_distances(self.traj, self.scene)
-        return self._distances
-
-
-# ----------------------------------------------------------------------------- geometry
-
-
-def box_signed_distance(p, center, size, yaw):
-    """Signed distance [m] from points p [..., 3] to a yawed box's surface (negative inside)."""
-    d = p - center
-    c, s = math.cos(yaw), math.sin(yaw)
-    q = np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1], d[..., 2]], axis=-1)
-    q = np.abs(q) - 0.5 * size
-    outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
-    inside = np.minimum(q.max(axis=-1), 0.0)
-    return outside + inside
-
-
-def cylinder_signed_distance(p, center, radius, z_min, z_max):
-    """Signed distance [m] from points p [..., 3] to a vertical solid cylinder's surface."""
-    dr = np.hypot(p[..., 0] - center[0], p[..., 1] - center[1]) - radius
-    dz = np.maximum(z_min - p[..., 2], p[..., 2] - z_max)
-    outside = np.hypot(np.maximum(dr, 0.0), np.maximum(dz, 0.0))
-    inside = np.minimum(np.maximum(dr, dz), 0.0)
-    return outside + inside
-
-
-def sphere_positions(sphere, t):
-    """Centre [T, 3] of a moving sphere at times t: constant speed along its waypoints (looping or stopping)."""
-    pts = sphere["waypoints"]
-    if sphere["loop"]:
-        pts = np.vstack([pts, pts[:1]])
-    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    length = cum[-1]
-    s = sphere["speed"] * np.maximum(t, 0.0)
-    s = np.mod(s, length) if (sphere["loop"] and length > 0) else np.clip(s, 0.0, length)
-    return np.column_stack([np.interp(s, cum, pts[:, a]) for a in range(3)])
-
-
-def compute_distances(traj, scene):
-    """Per robot and time: nearest same-group neighbour, static clearance, nearest other-group robot,
-    nearest moving-sphere centre (all [T, N], metres, NaN where undefined)."""
-    p = traj["p"]
-    T, N, _ = p.shape
-    group = np.asarray(traj["group"])
-    diff = p[:, :, None, :] - p[:, None, :, :]
-    dist = np.linalg.norm(diff, axis=-1)  # [T, N, N]
-    same = group[:, None] == group[None, :]
-    eye = np.eye(N, dtype=bool)
-    with np.errstate(invalid="ignore"):
-        nn = np.where(same & ~eye, dist, np.inf).min(axis=2)
-        other = np.where(~same, dist, np.inf).min(axis=2)
-    nn[~np.isfinite(nn)] = np.nan
-    other[~np.isfinite(other)] = np.nan
-    static = np.full((T, N), np.inf)
-    for b in scene["boxes"]:
-        static = np.minimum(static, box_signed_distance(p, b["center"], b["size"], b["yaw"]))
-    for c in scene["cylinders"]:
-        static = np.minimum(static, cylinder_signed_distance(p, c["center"], c["radius"], c["z_min"], c["z_max"]))
-    static[~np.isfinite(static)] = np.nan
-    spheres = []
-    for sp in scene["spheres"]:
-        centre = sphere_positions(sp, traj["t"])
-        spheres.append((sp["radius"], np.linalg.norm(p - centre[:, None, :], axis=-1)))
-    return {"nn": nn, "static": static, "other": other, "spheres": spheres}
 
 
 # ----------------------------------------------------------------------------- drawing helpers
@@ -439,14 +404,13 @@ def decimation_index(T):
 # ----------------------------------------------------------------------------- figures
 
 
-def fig_trajectories(runs, out_dir, written, title_note):
-    """Rows: the paper's two views; columns: one per controller (first seed)."""
-    cols = len(runs)
-    all_nn = np.concatenate([r.distances()["nn"].ravel() for r in runs])
+def nn_colour_scale(runs):
+    """The path colour scale (nearest same-group neighbour, from distances.csv): up to the 98th percentile,
+    but at most twice the median so that one scattered controller does not wash out the others (longer
+    distances, and no neighbour within r_s, saturate: the colour bar's arrow).  The lower end reaches
+    below the collision threshold 2 r_c so that it is always on the scale."""
+    all_nn = np.concatenate([r.dist["nn"].ravel() for r in runs])
     all_nn = all_nn[np.isfinite(all_nn)]
-    # Colour range: up to the 98th percentile, but at most twice the median so that one scattered
-    # controller does not wash out the others (longer distances saturate: the colour bar's arrow).
-    # The lower end reaches below the collision threshold 2 r_c so that it is always on the scale.
     th = runs[0].thresholds()["inter_robot"]
     if all_nn.size:
         vmax = min(float(np.percentile(all_nn, 98)), 2.0 * float(np.median(all_nn)))
@@ -454,61 +418,74 @@ def fig_trajectories(runs, out_dir, written, title_note):
     else:
         vmin, vmax = 0.0, 1.0
     vmax = max(vmax, th + 0.05, vmin + 1e-3)
-    norm = mcolors.Normalize(vmin=vmin, vmax=vmax)
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad((0.6, 0.6, 0.6))
+    return mcolors.Normalize(vmin=vmin, vmax=vmax), plt.get_cmap("viridis"), th
+
+
+def trajectory_segments(run, lo, hi, beyond):
+    """Path segments [S, 2, 3] inside [lo, hi] and their colour values (the nearest same-group neighbour at
+    the segment's start; `beyond` where there is none within r_s)."""
+    p, d = run.traj["p"], run.dist["nn"]
+    idx = decimation_index(p.shape[0])
+    pd, dd = p[idx], np.where(np.isnan(d[idx]), beyond, d[idx])
+    segs = np.stack([pd[:-1], pd[1:]], axis=2).transpose(1, 0, 2, 3).reshape(-1, 2, 3)  # per robot, in time
+    vals = dd[:-1].T.reshape(-1)
+    inside = (np.all((segs >= lo - 1e-9) & (segs <= hi + 1e-9), axis=(1, 2))
+              & np.all(np.isfinite(segs), axis=(1, 2)))
+    return segs[inside], vals[inside]
+
+
+def draw_trajectory_panel(ax, run, segs, vals, cmap, norm, view):
+    """One 3-D panel: the scene, the coloured paths, starts, goals and references from view (az, el)."""
+    lo, hi = view_limits(run)
+    ext = hi - lo
+    ax.set_box_aspect(tuple(np.maximum(ext, 0.22 * ext.max())), zoom=1.3)  # equal scale, thin axes lifted
+    gcol = group_colours(run)
+    draw_scene(ax, run, gcol)
+    lc = Line3DCollection(segs, cmap=cmap, norm=norm, linewidths=1.3)
+    lc.set_array(vals)
+    ax.add_collection3d(lc)
+    p = run.traj["p"]
+    for g in run.groups:
+        members = [k for k, name in enumerate(run.traj["group"]) if name == g]
+        start = p[0, members]
+        ax.scatter(start[:, 0], start[:, 1], start[:, 2], s=22, color=gcol[g], edgecolor="k",
+                   linewidths=0.6, depthshade=False, zorder=5)
+        goal = next(x["goal"] for x in run.scene["groups"] if x["name"] == g)
+        ax.scatter([goal[0]], [goal[1]], [goal[2]], s=150, marker="*", color=gcol[g], edgecolor="k",
+                   linewidths=0.7, depthshade=False, zorder=5)
+        ref = run.refs.get(g)
+        if ref is not None and len(ref):
+            ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], color=gcol[g], ls="--", lw=0.8, alpha=0.8)
+    az, el = view
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.view_init(elev=el, azim=az - 90.0)
+    ax.set_xlabel("x [m]", labelpad=6)
+    ax.set_ylabel("y [m]", labelpad=2)
+    ax.set_zlabel("z [m]", labelpad=0)
+    ax.tick_params(labelsize=7, pad=0)
+    ax.set_title(f"{run.label}\nview az {az:g}\u00b0, el {el:g}\u00b0", fontsize=10, pad=0)
+
+
+def fig_trajectories(runs, out_dir, written, title_note):
+    """Rows: the paper's two views; columns: one per controller (first seed)."""
+    cols = len(runs)
+    norm, cmap, th = nn_colour_scale(runs)
     panel = max(5.6, 7.6 / cols)  # inches per column
     width = panel * cols + 1.2
     fig = plt.figure(figsize=(width, 9.0))
     gs = fig.add_gridspec(2, cols + 2, width_ratios=[panel] * cols + [0.3, 0.22], left=0.01, right=1 - 0.75 / width,
-                          top=0.85,
-                          bottom=0.07, wspace=0.04, hspace=0.12)
+                          top=0.85, bottom=0.07, wspace=0.04, hspace=0.12)
     for c, run in enumerate(runs):
-        lo, hi = view_limits(run)
-        ext = hi - lo
-        aspect = np.maximum(ext, 0.22 * ext.max())  # equal scale, with thin axes lifted to stay readable
-        gcol = group_colours(run)
-        p, d = run.traj["p"], run.distances()["nn"]
-        idx = decimation_index(p.shape[0])
-        pd, dd = p[idx], d[idx]
-        segs = np.stack([pd[:-1], pd[1:]], axis=2)  # [T-1, N, 2, 3]
-        vals = dd[:-1]
-        segs = segs.transpose(1, 0, 2, 3).reshape(-1, 2, 3)
-        vals = vals.T.reshape(-1)
-        inside = np.all((segs >= lo - 1e-9) & (segs <= hi + 1e-9), axis=(1, 2)) & np.all(np.isfinite(segs), axis=(1, 2))
-        segs, vals = segs[inside], vals[inside]
-        for r, (az, el) in enumerate(PAPER_VIEWS):
-            ax = fig.add_subplot(gs[r, c], projection="3d")
-            ax.set_box_aspect(tuple(aspect), zoom=1.3)
-            draw_scene(ax, run, gcol)
-            lc = Line3DCollection(segs, cmap=cmap, norm=norm, linewidths=1.3)
-            lc.set_array(np.ma.masked_invalid(vals))
-            ax.add_collection3d(lc)
-            for g in run.groups:
-                members = [k for k, name in enumerate(run.traj["group"]) if name == g]
-                start = p[0, members]
-                ax.scatter(start[:, 0], start[:, 1], start[:, 2], s=22, color=gcol[g], edgecolor="k",
-                           linewidths=0.6, depthshade=False, zorder=5)
-                goal = next(x["goal"] for x in run.scene["groups"] if x["name"] == g)
-                ax.scatter([goal[0]], [goal[1]], [goal[2]], s=150, marker="*", color=gcol[g], edgecolor="k",
-                           linewidths=0.7, depthshade=False, zorder=5)
-                ref = run.refs.get(g)
-                if ref is not None and len(ref):
-                    ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], color=gcol[g], ls="--", lw=0.8, alpha=0.8)
-            ax.set_xlim(lo[0], hi[0])
-            ax.set_ylim(lo[1], hi[1])
-            ax.set_zlim(lo[2], hi[2])
-            ax.view_init(elev=el, azim=az - 90.0)
-            ax.set_xlabel("x [m]", labelpad=6)
-            ax.set_ylabel("y [m]", labelpad=2)
-            ax.set_zlabel("z [m]", labelpad=0)
-            ax.tick_params(labelsize=7, pad=0)
-            ax.set_title(f"{run.label}\nview az {az:g}\u00b0, el {el:g}\u00b0", fontsize=10, pad=0)
+        segs, vals = trajectory_segments(run, *view_limits(run), beyond=2.0 * norm.vmax + 1.0)
+        for r, view in enumerate(PAPER_VIEWS):
+            draw_trajectory_panel(fig.add_subplot(gs[r, c], projection="3d"), run, segs, vals, cmap, norm, view)
     cax = fig.add_subplot(gs[:, cols + 1])
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-    cb = fig.colorbar(sm, cax=cax, extend="both" if vmin > 0 else "max")
-    cb.set_label("distance to nearest same-group neighbour [m]")
-    if vmin <= th <= vmax:
+    cb = fig.colorbar(sm, cax=cax, extend="both" if norm.vmin > 0 else "max")
+    cb.set_label("distance to nearest same-group neighbour [m] (none within r$_s$: top colour)")
+    if norm.vmin <= th <= norm.vmax:
         cb.ax.axhline(th, color="red", ls="--", lw=1.5)
         cb.ax.text(1.6, th, " 2r$_c$", color="red", va="center", fontsize=8, transform=cb.ax.get_yaxis_transform())
     handles = [Line2D([], [], color=gcol, lw=3, label=f"group {g} (door frames in its colour)")
@@ -607,66 +584,65 @@ def robust_top(series, threshold):
     return min(top, max(1.5, 4.0 * threshold))
 
 
+# The rows of fig_min_distances: key in Run.dist (distances.csv), what, threshold rule, its symbol, text when
+# no robot has a value.  Thresholds: metrics.json's collisions.<rule>.threshold, "moving" is r_c.
+DISTANCE_ROWS = [
+    ("nn", "robot\u2013robot, same group (within r$_s$)", "inter_robot", "2r$_c$",
+     "no same-group neighbour within r_s"),
+    ("static", "robot centre\u2013static obstacle surface (signed)", "static", "r$_c$", "no static obstacle"),
+    ("other", "robot\u2013robot of another group (dynamic)", "dynamic", "2r$_c$", "no robots of another group in range"),
+    ("moving", "robot centre\u2013moving obstacle surface (centre distance \u2212 obstacle radius)", "moving",
+     "r$_c$", "no moving obstacle in sensing range"),
+]
+
+
+def min_over_robots(arr):
+    """[T, N], NaN where a robot has nothing in range -> [T]: the minimum over robots (NaN: none has a value)."""
+    m = np.min(np.where(np.isnan(arr), np.inf, arr), axis=1)
+    return np.where(np.isinf(m), np.nan, m)
+
+
+def distance_panel(ax, runs, ccol, row, threshold):
+    """One panel of fig_min_distances: each run's minimum over robots against time, and the threshold."""
+    key, what, _, sym, empty = row
+    curves = []
+    for run in runs:
+        m = min_over_robots(run.dist[key])
+        curves.append(m)
+        lows = m[np.isfinite(m)]
+        lab = f"{run.label} (min {lows.min():.3f} m)" if lows.size else f"{run.label} (none)"
+        ax.plot(run.traj["t"], m, color=ccol[run.label], lw=1.2, label=lab)
+    ax.axhline(threshold, color="red", ls="--", lw=1.2, label=f"threshold {sym} = {threshold:.2f} m")
+    finite = [c for c in curves if np.isfinite(c).any()]
+    if not finite:
+        ax.text(0.5, 0.5, empty, transform=ax.transAxes, ha="center", color="0.4")
+    top = robust_top(curves, threshold)
+    above = [run.label for run, c in zip(runs, curves) if np.isfinite(c).any() and np.nanmin(c) > top]
+    if above:
+        ax.text(0.01, 0.95, f"above the axis all the time: {', '.join(above)}", transform=ax.transAxes,
+                ha="left", va="top", fontsize=8, color="0.3",
+                bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})
+    ax.set_ylim(min(0.0, min([np.nanmin(c) for c in finite] or [0.0]) * 1.1), top)
+    ax.set_ylabel("min. distance [m]")
+    ax.set_title(f"minimum distance {what}", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+
+
 def fig_min_distances(runs, out_dir, written, title_note):
+    """Per safety rule, the minimum over robots of the host's distance (distances.csv) against time."""
     ccol = controller_colours([r.label for r in runs])
-    th = runs[0].thresholds()
-    rc = runs[0].scene["robot_radius"]
-    any_other = any(np.isfinite(r.distances()["other"]).any() for r in runs)
-    any_sphere = any(r.distances()["spheres"] for r in runs)
-    rows = [("nn", "robot\u2013robot, same group", "inter_robot", "2r$_c$"),
-            ("static", "robot\u2013static obstacle (surface)", "static", "r$_c$"),
-            ("other", "robot\u2013robot of another group (dynamic)", "dynamic", "2r$_c$")]
-    if any_sphere:
-        rows.append(("spheres", "robot\u2013moving sphere (centres)", None, None))
+    th = dict(runs[0].thresholds(), moving=runs[0].scene["robot_radius"])
+    has_moving = any(np.isfinite(r.dist["moving"]).any() or r.scene["spheres"] for r in runs)
+    rows = [row for row in DISTANCE_ROWS if row[0] != "moving" or has_moving]
     fig, axes = plt.subplots(len(rows), 1, figsize=(13, 2.6 * len(rows) + 1.0), sharex=True, squeeze=False)
     axes = axes[:, 0]
-    for ax, (key, what, rule, sym) in zip(axes, rows):
-        curves, labels = [], []
-        for run in runs:
-            d = run.distances()
-            if key == "spheres":
-                if not d["spheres"]:
-                    continue
-                m = np.nanmin(np.stack([s for _, s in d["spheres"]]), axis=(0, 2))
-            else:
-                with np.errstate(invalid="ignore"):
-                    arr = d[key]
-                    m = np.where(np.all(np.isnan(arr), axis=1), np.nan,
-                                 np.nanmin(np.where(np.isnan(arr), np.inf, arr), axis=1))
-            curves.append(m)
-            labels.append(run.label)
-            lows = m[np.isfinite(m)]
-            lab = f"{run.label} (min {lows.min():.3f} m)" if lows.size else f"{run.label} (none)"
-            ax.plot(run.traj["t"], m, color=ccol[run.label], lw=1.2, label=lab)
-        if rule is not None:
-            thv = th[rule]
-            ax.axhline(thv, color="red", ls="--", lw=1.2, label=f"threshold {sym} = {thv:.2f} m")
-        else:
-            thv = 2 * rc
-            radii = sorted({r_b for run in runs for r_b, _ in run.distances()["spheres"]})
-            for r_b in radii:
-                ax.axhline(rc + r_b, color="red", ls="--", lw=1.2,
-                           label=f"threshold r$_c$ + r$_\\beta$ = {rc + r_b:.2f} m")
-            thv = rc + (max(radii) if radii else rc)
-        if key == "other" and not any_other:
-            ax.text(0.5, 0.5, "no robots of another group", transform=ax.transAxes, ha="center", color="0.4")
-        top = robust_top(curves, thv) if curves else 1.0
-        above = [lab for lab, c in zip(labels, curves) if np.isfinite(c).any() and np.nanmin(c) > top]
-        if above:
-            ax.text(0.01, 0.95, f"above the axis all the time: {', '.join(above)}", transform=ax.transAxes,
-                    ha="left", va="top", fontsize=8, color="0.3",
-                    bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})
-        ax.set_ylim(min(0.0, min([np.nanmin(c) for c in curves if np.isfinite(c).any()] or [0.0]) * 1.1), top)
-        ax.set_ylabel("min. distance [m]")
-        ax.set_title(f"minimum distance {what}", fontsize=10)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    for ax, row in zip(axes, rows):
+        distance_panel(ax, runs, ccol, row, th[row[2]])
     axes[-1].set_xlabel("time t [s]")
-    t0 = min(r.traj["t"][0] for r in runs)
-    t1 = max(r.traj["t"][-1] for r in runs)
-    axes[-1].set_xlim(t0, t1)
-    fig.suptitle(f"Minimum distances over time{title_note}\n(minimum over all robots at each time; values above "
-                 "the top of an axis are clipped)", fontsize=11)
+    axes[-1].set_xlim(min(r.traj["t"][0] for r in runs), max(r.traj["t"][-1] for r in runs))
+    fig.suptitle(f"Minimum distances over time{title_note}\n(minimum over all robots at each time, from "
+                 "distances.csv; values above the top of an axis are clipped)", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     save(fig, out_dir, "fig_min_distances", written)
 

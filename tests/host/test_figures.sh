@@ -2,13 +2,18 @@
 # scripts/figures.py end to end: a short doors run, then the figures of that run,
 # of a comparison and of a sweep built from it; each PNG must be a real image
 # (signature, > 10 kB, not one flat colour) with its SVG beside it, and bad
-# input must fail with exit code 2.
+# input (among it a folder without distances.csv) must fail with exit code 2.
 # Usage: test_figures.sh GIBBSFLOCK_BINARY SOURCE_DIR
 set -euo pipefail
 GF="$1"; SRC="$2"
 PY=/usr/bin/python3  # Debian's, with matplotlib and numpy
 FIG="$SRC/scripts/figures.py"
 WORK="$(mktemp -d)"; trap 'rm -rf "$WORK"' EXIT
+
+# The distances come from the host (distances.csv), never from geometry re-implemented in the script.
+if grep -nE "box_signed_distance|cylinder_signed_distance|sphere_positions|compute_distances|signed_distance" "$FIG"; then
+  echo "figures.py re-implements obstacle distances; it must read distances.csv"; exit 1
+fi
 
 "$GF" run "$SRC/scenarios/doors.yaml" --controller apf_heuristic --set time.duration=10 \
   --out "$WORK/run" --quiet --threads 1 >/dev/null
@@ -75,11 +80,11 @@ check_pngs "$WORK/cmp" trajectories metrics min_distances
 check_pngs "$WORK/sweep" sweep
 
 # Bad input: exit code 2 and a message, never a silent success.
-expect_input_error() {  # DESCRIPTION DIR
+expect_input_error() {  # DESCRIPTION DIR [TEXT the message must contain]
   local rc=0
   "$PY" "$FIG" "$2" --out "$WORK/bad_out" --quiet 2>"$WORK/err" || rc=$?
-  if [ "$rc" -ne 2 ] || ! grep -q "error" "$WORK/err"; then
-    echo "$1: expected exit code 2 with an error message, got $rc: $(cat "$WORK/err")"; exit 1
+  if [ "$rc" -ne 2 ] || ! grep -q "error" "$WORK/err" || ! grep -qF -- "${3:-error}" "$WORK/err"; then
+    echo "$1: expected exit code 2 with an error message${3:+ naming $3}, got $rc: $(cat "$WORK/err")"; exit 1
   fi
   echo "ok $1: $(head -1 "$WORK/err")"
 }
@@ -90,6 +95,10 @@ cp -r "$WORK/run" "$WORK/bad_json"; echo "{" > "$WORK/bad_json/metrics.json"
 expect_input_error "invalid metrics.json" "$WORK/bad_json"
 cp -r "$WORK/run" "$WORK/no_traj"; rm "$WORK/no_traj/trajectory.csv"
 expect_input_error "missing trajectory.csv" "$WORK/no_traj"
+cp -r "$WORK/run" "$WORK/no_dist"; rm "$WORK/no_dist/distances.csv"  # e.g. a folder from an older build
+expect_input_error "missing distances.csv" "$WORK/no_dist" "distances.csv"
+cp -r "$WORK/run" "$WORK/short_dist"; head -n 4 "$WORK/run/distances.csv" > "$WORK/short_dist/distances.csv"
+expect_input_error "distances.csv of other steps than trajectory.csv" "$WORK/short_dist" "distances.csv"
 rm -rf "$WORK/cmp/apf_copy"
 expect_input_error "comparison without its run folder" "$WORK/cmp"
 echo "figures: all checks passed"
