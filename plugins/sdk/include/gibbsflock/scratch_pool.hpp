@@ -15,9 +15,21 @@
 #include <mutex>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "gibbsflock/clique_cache.hpp"  // SpinLock, GIBBSFLOCK_SDK_LOCAL
 
 namespace gibbsflock {
+
+// Grows scratch to at least n, doubling: a run's cliques grow a little at a
+// time, and each new maximum would otherwise allocate.
+template <class T>
+void grow(std::vector<T>& v, size_t n) {
+  if (v.size() < n) v.resize(std::max(n, 2 * v.size()));
+}
+inline void grow(Eigen::Matrix3Xd& m, Eigen::Index cols) {
+  if (m.cols() < cols) m.resize(3, cols);
+}
 
 template <class T>
 class GIBBSFLOCK_SDK_LOCAL ScratchPool {

@@ -1,0 +1,71 @@
+// The hard safety filter on a robot's own candidate controls (docs/algorithm.md,
+// "Known weakness and the safety filter"; docs/deviations.md, "Safety in
+// crowded crossings"): drops the candidates whose held-input path comes too
+// close to a neighbour or an obstacle. Off in the paper.
+#pragma once
+#include <Eigen/Core>
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "gibbsflock/clique_cache.hpp"  // GIBBSFLOCK_SDK_LOCAL
+#include "gibbsflock/params.hpp"
+#include "gibbsflock/plant.hpp"
+
+namespace gibbsflock {
+
+class GIBBSFLOCK_SDK_LOCAL SafetyFilter {
+ public:
+  // The fields of its configuration section: enabled, horizon, margin, fallback.
+  static std::vector<ParamSpec> parameters();
+  // Reads the section; when enabled, a horizon shorter than the scene's dt is an error.
+  void configure(const Params& section, double dt);
+  bool enabled() const { return enabled_; }
+
+  // One call's buffers, leased with the controller's scratch.
+  struct Scratch {
+    std::vector<double> clearance;  // of each candidate examined
+    std::vector<int> threat_robots, threat_obstacles;  // indices the filter checks
+    // For up to `capacity` candidates (+ the braking one), `members` clique
+    // members and `obstacle_points` perceived obstacles; only ever grows.
+    void reserve(int capacity, size_t members, size_t obstacle_points);
+  };
+
+  // Writes the sampler's candidates for u_g = 0 into the first columns of its
+  // argument and returns how many (the uniform fallback).
+  using Resample = std::function<int(Eigen::Matrix3Xd&)>;
+
+  // Drops robot i's candidates (the first n columns of u) whose held-input
+  // path over the filter horizon, integrated with `plant` and the
+  // observation's dt, comes within the safety distance + margin of a
+  // constant-velocity prediction of a clique neighbour (2 r_c), a static
+  // beta-point (r_c) or a dynamic obstacle (r_c + r_beta). Survivors keep
+  // their order. If none survives: fallback uniform replaces the set by
+  // `uniform`'s and filters that; braking adds -u_max v/|v| (when |v| > 0) in
+  // column n and filters it; best_sampled does neither. If still none
+  // survives, the one of largest clearance (lowest index on ties) among the
+  // last set examined is kept alone. Returns the new count.
+  int apply(const Observation& obs, const Plant& plant, Eigen::Matrix3Xd& u, int n, Scratch& s,
+            const Resample& uniform) const;
+
+ private:
+  enum class Fallback { kBestSampled, kBraking, kUniform };
+  // The filter horizon in whole steps of dt.
+  struct Steps {
+    double dt;
+    int count;
+  };
+  Steps steps(const Observation& obs) const;
+  void select_threats(const Observation& obs, const Steps& st, Scratch& s) const;
+  void score(const Observation& obs, const Plant& plant, const Steps& st, const Eigen::Matrix3Xd& u, int from, int n,
+             Scratch& s) const;
+  double clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u, const Scratch& s) const;
+  int keep_passing(Eigen::Matrix3Xd& u, int n, const Scratch& s) const;
+
+  bool enabled_ = false;
+  double horizon_ = 0.5;
+  double margin_ = 0.03;
+  Fallback fallback_ = Fallback::kBestSampled;
+};
+
+}  // namespace gibbsflock
