@@ -1,8 +1,8 @@
 # The plugin SDK: code plugins share but the host never uses — box and
 # cylinder shapes, polylines, the mean-field solver, the clique cache and model, the safety
-# filter (src/README.md). A static library with hidden visibility, so each
+# filter, the control grid (src/README.md). A static library with hidden visibility, so each
 # plugin keeps its one exported symbol.
-add_library(gibbsflock_sdk STATIC src/clique_cache.cpp src/clique_model.cpp src/geometry.cpp
+add_library(gibbsflock_sdk STATIC src/clique_cache.cpp src/clique_model.cpp src/control_grid.cpp src/geometry.cpp
   src/mean_field.cpp src/memory_budget.cpp src/safety_filter.cpp)
 add_library(gibbsflock::sdk ALIAS gibbsflock_sdk)
 set_target_properties(gibbsflock_sdk PROPERTIES
