@@ -1,10 +1,8 @@
 // waypoints: a reference moving at constant speed along a polyline from
 // points[0] at t = 0, holding at the last point (v = 0) from end_time() on.
-#include <cmath>
-#include <string>
 #include <vector>
 
-#include "gibbsflock/geometry.hpp"
+#include "gibbsflock/path_reference.hpp"
 #include "gibbsflock/reference.hpp"
 
 namespace gibbsflock {
@@ -21,39 +19,18 @@ class Waypoints final : public Reference {
   }
 
   void configure(const Params& p, const BuildContext& ctx) override {
-    speed_ = p.get_double("speed");
-    const double v_max = ctx.scene().limits.v_max;
-    if (speed_ > v_max)
-      p.fail("speed", "the reference speed " + json_number(speed_) + " m/s exceeds robot.v_max = " +
-                          json_number(v_max) + " m/s: the robots could not follow it");
+    const double speed = p.get_double("speed");
+    ConstantSpeedPath::check_speed(p, speed, ctx.scene().limits.v_max);
     const auto& pts = p.get_points("points");
     if (pts.empty()) p.fail("points", "a waypoints reference needs at least 1 point");
-    path_ = Polyline(to_vec3_list(pts), false);
-    end_time_ = path_.length() / speed_;
+    path_ = ConstantSpeedPath(to_vec3_list(pts), speed);
   }
 
-  ReferenceSample sample(double t) const override {
-    ReferenceSample r;
-    if (!(t >= 0.0)) {  // before the start (or NaN): at the first point, at rest
-      r.p = path_.at(0.0).p;
-      return r;
-    }
-    if (t >= end_time_) {
-      r.p = path_.points().back();
-      return r;
-    }
-    const PolylinePoint at = path_.at(speed_ * t);
-    r.p = at.p;
-    r.v = speed_ * at.tangent;
-    return r;
-  }
-
-  double end_time() const override { return end_time_; }
+  ReferenceSample sample(double t) const override { return path_.sample(t); }
+  double end_time() const override { return path_.end_time(); }
 
  private:
-  double speed_ = 0.25;
-  double end_time_ = 0.0;
-  Polyline path_;
+  ConstantSpeedPath path_;
 };
 
 }  // namespace
