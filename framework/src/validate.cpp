@@ -60,27 +60,128 @@ std::string element_path(const std::string& path, const ConfigNode& item, size_t
   return path + "[" + std::to_string(k) + "]";
 }
 
+bool parse_bool(const ConfigNode& n, const std::string& path) {
+  if (!n.is_scalar() || n.quoted || (n.scalar != "true" && n.scalar != "false" && n.scalar != "True" &&
+                                     n.scalar != "False"))
+    type_error(n, path, "true or false");
+  return n.scalar == "true" || n.scalar == "True";
+}
+
+int64_t parse_int(const ConfigNode& n, const ParamSpec& spec, const std::string& path) {
+  if (!n.is_scalar() || n.quoted) type_error(n, path, "an integer");
+  int64_t x = 0;
+  const auto* b = n.scalar.data();
+  const auto r = std::from_chars(b, b + n.scalar.size(), x);
+  if (r.ec != std::errc() || r.ptr != b + n.scalar.size()) type_error(n, path, "an integer");
+  check_bounds(static_cast<double>(x), spec, n, path);
+  return x;
+}
+
+const std::string& parse_choice(const ConfigNode& n, const ParamSpec& spec, const std::string& path) {
+  if (!n.is_scalar()) type_error(n, path, spec.bounds_str());
+  bool ok = false;
+  for (const auto& c : spec.choices) ok = ok || c == n.scalar;
+  if (!ok) {
+    const std::string hint = nearest_name(n.scalar, spec.choices);
+    throw ConfigError(n.loc, path, "expected " + spec.bounds_str() + ", found '" + n.scalar + "'" +
+                                       (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+  }
+  return n.scalar;
+}
+
+std::vector<double> parse_vector(const ConfigNode& n, const ParamSpec& spec, const std::string& path) {
+  const std::string what = spec.size > 0 ? "a list of " + std::to_string(spec.size) + " numbers" : "a list of numbers";
+  if (!n.is_seq()) type_error(n, path, what);
+  if (spec.size > 0 && static_cast<int>(n.items.size()) != spec.size)
+    throw ConfigError(n.loc, path, "expected " + what + ", found " + std::to_string(n.items.size()));
+  std::vector<double> out;
+  for (size_t k = 0; k < n.items.size(); ++k) {
+    const std::string ep = path + "[" + std::to_string(k) + "]";
+    const double x = parse_number(n.items[k], ep, "a number");
+    check_bounds(x, spec, n.items[k], ep);
+    out.push_back(x);
+  }
+  return out;
+}
+
+std::vector<std::string> parse_strings(const ConfigNode& n, const std::string& path) {
+  if (!n.is_seq()) type_error(n, path, "a list of strings, e.g. [a, b]");
+  std::vector<std::string> out;
+  for (size_t k = 0; k < n.items.size(); ++k) {
+    if (!n.items[k].is_scalar()) type_error(n.items[k], path + "[" + std::to_string(k) + "]", "a string");
+    out.push_back(n.items[k].scalar);
+  }
+  return out;
+}
+
+std::vector<std::vector<double>> parse_points(const ConfigNode& n, const ParamSpec& spec, const std::string& path) {
+  if (!n.is_seq()) type_error(n, path, "a list of points");
+  std::vector<std::vector<double>> out;
+  for (size_t k = 0; k < n.items.size(); ++k) {
+    const ConfigNode& pt = n.items[k];
+    const std::string pp = path + "[" + std::to_string(k) + "]";
+    if (!pt.is_seq() || (spec.size > 0 && static_cast<int>(pt.items.size()) != spec.size))
+      type_error(pt, pp, "a point of " + std::to_string(spec.size) + " numbers");
+    std::vector<double> row;
+    for (size_t j = 0; j < pt.items.size(); ++j) {
+      const std::string ep = pp + "[" + std::to_string(j) + "]";
+      row.push_back(parse_number(pt.items[j], ep, "a number"));
+    }
+    out.push_back(std::move(row));
+  }
+  return out;
+}
+
+// A list of entries that must be mappings, each validated by `validate` at its
+// element path; `label` names an element (path + label(item, k)).
+template <class Out, class Label, class Validate>
+std::vector<Out> validate_list(const ConfigNode& n, const std::string& path, const std::string& what,
+                               const std::string& element, Label label, Validate validate) {
+  std::vector<Out> out;
+  if (n.kind == ConfigNode::Kind::Null) return out;
+  if (!n.is_seq()) type_error(n, path, what);
+  for (size_t k = 0; k < n.items.size(); ++k) {
+    const ConfigNode& item = n.items[k];
+    const std::string ep = label(item, k);
+    if (!item.is_map()) type_error(item, ep, element);
+    out.push_back(validate(item, ep));
+  }
+  return out;
+}
+
+// A plugin list's element: by its name, else its type, else its index.
+std::string plugin_label(const std::string& path, const ConfigNode& item, size_t k) {
+  if (item.is_map()) {
+    const ConfigNode* nm = item.get("name");
+    const ConfigNode* ty = item.get("type");
+    if (nm && nm->is_scalar()) return path + "." + nm->scalar;
+    if (ty && ty->is_scalar()) return path + "." + ty->scalar;
+  }
+  return path + "[" + std::to_string(k) + "]";
+}
+
+std::vector<PluginEntry> validate_plugin_list(const ConfigNode& n, const ParamSpec& spec, const Registry& reg,
+                                              const std::string& path) {
+  std::vector<PluginEntry> plugins = validate_list<PluginEntry>(
+      n, path, "a list of plugin entries", "a plugin entry {type: ...}",
+      [&](const ConfigNode& item, size_t k) { return plugin_label(path, item, k); },
+      [&](const ConfigNode& item, const std::string& ep) { return validate_plugin(item, spec.plugin_kind, reg, ep); });
+  // Two entries with the same instance name could not be addressed apart.
+  for (size_t a = 0; a < plugins.size(); ++a)
+    for (size_t b = a + 1; b < plugins.size(); ++b)
+      if (plugins[a].name == plugins[b].name)
+        throw ConfigError(plugins[b].loc, path, "two entries are named '" + plugins[b].name +
+                                                    "'; give one of them a distinct `name:`");
+  return plugins;
+}
+
 Value validate_value(const ConfigNode& n, const ParamSpec& spec, const Registry& reg, const std::string& path) {
   Value v;
   v.type = spec.type;
   v.loc = n.loc;
   switch (spec.type) {
-    case ParamType::Bool:
-      if (!n.is_scalar() || n.quoted || (n.scalar != "true" && n.scalar != "false" && n.scalar != "True" &&
-                                         n.scalar != "False"))
-        type_error(n, path, "true or false");
-      v.b = n.scalar == "true" || n.scalar == "True";
-      break;
-    case ParamType::Int: {
-      if (!n.is_scalar() || n.quoted) type_error(n, path, "an integer");
-      int64_t x = 0;
-      const auto* b = n.scalar.data();
-      const auto r = std::from_chars(b, b + n.scalar.size(), x);
-      if (r.ec != std::errc() || r.ptr != b + n.scalar.size()) type_error(n, path, "an integer");
-      check_bounds(static_cast<double>(x), spec, n, path);
-      v.i = x;
-      break;
-    }
+    case ParamType::Bool: v.b = parse_bool(n, path); break;
+    case ParamType::Int: v.i = parse_int(n, spec, path); break;
     case ParamType::Double:
       v.d = parse_number(n, path, "a number");
       check_bounds(v.d, spec, n, path);
@@ -89,94 +190,25 @@ Value validate_value(const ConfigNode& n, const ParamSpec& spec, const Registry&
       if (!n.is_scalar()) type_error(n, path, "a string");
       v.s = n.scalar;
       break;
-    case ParamType::Choice: {
-      if (!n.is_scalar()) type_error(n, path, spec.bounds_str());
-      bool ok = false;
-      for (const auto& c : spec.choices) ok = ok || c == n.scalar;
-      if (!ok) {
-        const std::string hint = nearest_name(n.scalar, spec.choices);
-        throw ConfigError(n.loc, path, "expected " + spec.bounds_str() + ", found '" + n.scalar + "'" +
-                                           (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
-      }
-      v.s = n.scalar;
-      break;
-    }
-    case ParamType::Vector: {
-      const std::string what = spec.size > 0 ? "a list of " + std::to_string(spec.size) + " numbers" : "a list of numbers";
-      if (!n.is_seq()) type_error(n, path, what);
-      if (spec.size > 0 && static_cast<int>(n.items.size()) != spec.size)
-        throw ConfigError(n.loc, path, "expected " + what + ", found " + std::to_string(n.items.size()));
-      for (size_t k = 0; k < n.items.size(); ++k) {
-        const std::string ep = path + "[" + std::to_string(k) + "]";
-        const double x = parse_number(n.items[k], ep, "a number");
-        check_bounds(x, spec, n.items[k], ep);
-        v.vec.push_back(x);
-      }
-      break;
-    }
-    case ParamType::Strings:
-      if (!n.is_seq()) type_error(n, path, "a list of strings, e.g. [a, b]");
-      for (size_t k = 0; k < n.items.size(); ++k) {
-        if (!n.items[k].is_scalar()) type_error(n.items[k], path + "[" + std::to_string(k) + "]", "a string");
-        v.strings.push_back(n.items[k].scalar);
-      }
-      break;
-    case ParamType::Points: {
-      if (!n.is_seq()) type_error(n, path, "a list of points");
-      for (size_t k = 0; k < n.items.size(); ++k) {
-        const ConfigNode& pt = n.items[k];
-        const std::string pp = path + "[" + std::to_string(k) + "]";
-        if (!pt.is_seq() || (spec.size > 0 && static_cast<int>(pt.items.size()) != spec.size))
-          type_error(pt, pp, "a point of " + std::to_string(spec.size) + " numbers");
-        std::vector<double> row;
-        for (size_t j = 0; j < pt.items.size(); ++j) {
-          const std::string ep = pp + "[" + std::to_string(j) + "]";
-          row.push_back(parse_number(pt.items[j], ep, "a number"));
-        }
-        v.points.push_back(std::move(row));
-      }
-      break;
-    }
+    case ParamType::Choice: v.s = parse_choice(n, spec, path); break;
+    case ParamType::Vector: v.vec = parse_vector(n, spec, path); break;
+    case ParamType::Strings: v.strings = parse_strings(n, path); break;
+    case ParamType::Points: v.points = parse_points(n, spec, path); break;
     case ParamType::Section:
       if (!n.is_map() && n.kind != ConfigNode::Kind::Null) type_error(n, path, "a mapping");
       v.records.push_back(validate_section(n, spec.fields, reg, path));
       break;
     case ParamType::Records:
-      if (n.kind == ConfigNode::Kind::Null) break;
-      if (!n.is_seq()) type_error(n, path, "a list of mappings");
-      for (size_t k = 0; k < n.items.size(); ++k) {
-        const ConfigNode& item = n.items[k];
-        const std::string ep = element_path(path, item, k);
-        if (!item.is_map()) type_error(item, ep, "a mapping");
-        v.records.push_back(validate_section(item, spec.fields, reg, ep));
-      }
+      v.records = validate_list<Params>(
+          n, path, "a list of mappings", "a mapping",
+          [&](const ConfigNode& item, size_t k) { return element_path(path, item, k); },
+          [&](const ConfigNode& item, const std::string& ep) { return validate_section(item, spec.fields, reg, ep); });
       break;
     case ParamType::Plugin:
       if (!n.is_map()) type_error(n, path, "a plugin entry {type: ...}");
       v.plugins.push_back(validate_plugin(n, spec.plugin_kind, reg, path));
       break;
-    case ParamType::PluginList:
-      if (n.kind == ConfigNode::Kind::Null) break;
-      if (!n.is_seq()) type_error(n, path, "a list of plugin entries");
-      for (size_t k = 0; k < n.items.size(); ++k) {
-        const ConfigNode& item = n.items[k];
-        std::string label = "[" + std::to_string(k) + "]";
-        if (item.is_map()) {
-          const ConfigNode* nm = item.get("name");
-          const ConfigNode* ty = item.get("type");
-          if (nm && nm->is_scalar()) label = "." + nm->scalar;
-          else if (ty && ty->is_scalar()) label = "." + ty->scalar;
-        }
-        if (!item.is_map()) type_error(item, path + label, "a plugin entry {type: ...}");
-        v.plugins.push_back(validate_plugin(item, spec.plugin_kind, reg, path + label));
-      }
-      // Two entries with the same instance name could not be addressed apart.
-      for (size_t a = 0; a < v.plugins.size(); ++a)
-        for (size_t b = a + 1; b < v.plugins.size(); ++b)
-          if (v.plugins[a].name == v.plugins[b].name)
-            throw ConfigError(v.plugins[b].loc, path, "two entries are named '" + v.plugins[b].name +
-                                                          "'; give one of them a distinct `name:`");
-      break;
+    case ParamType::PluginList: v.plugins = validate_plugin_list(n, spec, reg, path); break;
   }
   return v;
 }
