@@ -53,6 +53,164 @@ std::string number(double x) {
   return buf;
 }
 
+// SIGINT and SIGTERM forwarded to the children while it lives; the previous
+// handlers restored when it ends.
+class SignalForwarding {
+ public:
+  SignalForwarding() {
+    struct sigaction sa {};
+    sa.sa_handler = forward;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalForwarding() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalForwarding(const SignalForwarding&) = delete;
+  SignalForwarding& operator=(const SignalForwarding&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// The simulator (g_children[0]) and the nodes (g_children[1 + i]) of one launch.
+class Launch {
+ public:
+  Launch(const LaunchOptions& o, const Connection& c) : o_(o), c_(c), n_(static_cast<int>(o.robots.size())) {
+    kill_at_.assign(static_cast<size_t>(n_), -1.0);
+    for (const auto& [name, t] : o.kills) {
+      bool found = false;
+      for (int i = 0; i < n_; ++i)
+        if (o.robots[static_cast<size_t>(i)] == name) {
+          kill_at_[static_cast<size_t>(i)] = t;
+          found = true;
+        }
+      if (!found) throw ConfigError(SourceLoc{"--kill " + name, 0, 0}, "", "no such robot");
+    }
+    status_.assign(static_cast<size_t>(n_), 0);
+    remaining_ = n_;
+  }
+
+  void start() {
+    g_children.assign(static_cast<size_t>(n_ + 1), 0);
+    try {
+      std::vector<std::string> sim = command("sim");
+      sim.insert(sim.end(), {"--transport", "dds"});
+      sim.insert(sim.end(), o_.sim_args.begin(), o_.sim_args.end());
+      g_children[0] = spawn(sim);
+      for (int i = 0; i < n_; ++i) {
+        std::vector<std::string> a = command("node");
+        a.insert(a.end(), {"--robot", o_.robots[static_cast<size_t>(i)], "--quiet"});
+        a.insert(a.end(), o_.node_args.begin(), o_.node_args.end());
+        if (kill_at_[static_cast<size_t>(i)] >= 0) a.insert(a.end(), {"--die-at", number(kill_at_[static_cast<size_t>(i)])});
+        g_children[static_cast<size_t>(i + 1)] = spawn(a);
+      }
+    } catch (...) {
+      forward(SIGTERM);
+      for (pid_t p : g_children)
+        if (p > 0) waitpid(p, nullptr, 0);
+      throw;
+    }
+    if (!o_.quiet)
+      std::cerr << "launch: simulator (pid " << g_children[0] << ") and " << n_ << " nodes on DDS domain " << c_.domain
+                << "\n";
+  }
+
+  // Waits for the simulator; a node that ends on its own meanwhile is reported
+  // at once (the run goes on without it). Returns the simulator's status.
+  int wait_simulator() {
+    int sim_status = 0;
+    for (;;) {
+      const pid_t r = waitpid(g_children[0], &sim_status, WNOHANG);
+      if (r == g_children[0]) break;
+      if (r < 0 && errno != EINTR) break;
+      reap_nodes(true);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    g_children[0] = 0;
+    return sim_status;
+  }
+
+  // The nodes exit on the simulator's last tick; a failed simulator takes them
+  // down. A node still there after 15 s is killed.
+  void stop_nodes(bool sim_ok) {
+    if (!sim_ok)
+      for (size_t k = 1; k < g_children.size(); ++k)
+        if (g_children[k] > 0) kill(g_children[k], SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+    early_.assign(static_cast<size_t>(n_), 0);
+    for (int i = 0; i < n_; ++i) early_[static_cast<size_t>(i)] = g_children[static_cast<size_t>(i + 1)] == 0;
+    while (remaining_ > 0) {
+      reap_nodes(false);
+      if (remaining_ == 0) break;
+      if (std::chrono::steady_clock::now() > deadline) {
+        for (int i = 0; i < n_; ++i) {
+          pid_t& p = g_children[static_cast<size_t>(i + 1)];
+          if (p <= 0) continue;
+          std::cerr << "launch: node " << o_.robots[static_cast<size_t>(i)] << " did not stop; killing it\n";
+          kill(p, SIGKILL);
+          waitpid(p, &status_[static_cast<size_t>(i)], 0);
+          p = 0;
+        }
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+
+  // How each node ended, where that is news.
+  void report_nodes(bool sim_ok) const {
+    for (int i = 0; i < n_; ++i) {
+      const int st = status_[static_cast<size_t>(i)];
+      if (planned_kill(i, st)) {
+        if (!o_.quiet) std::cerr << "launch: node " << o_.robots[static_cast<size_t>(i)] << " was killed as asked (--kill)\n";
+      } else if (sim_ok && !early_[static_cast<size_t>(i)] && !(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
+        std::cerr << "launch: warning: node " << o_.robots[static_cast<size_t>(i)] << " ended with " << describe_status(st)
+                  << "\n";
+      }
+    }
+  }
+
+ private:
+  std::vector<std::string> command(const std::string& sub) const {
+    std::vector<std::string> a{o_.executable};
+    a.insert(a.end(), o_.common_args.begin(), o_.common_args.end());
+    a.push_back(sub);
+    a.insert(a.end(), o_.scene_args.begin(), o_.scene_args.end());
+    a.insert(a.end(), {"--domain", std::to_string(c_.domain)});
+    return a;
+  }
+
+  bool planned_kill(int i, int st) const {
+    return kill_at_[static_cast<size_t>(i)] >= 0 && WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL;
+  }
+
+  void reap_nodes(bool report) {
+    for (int i = 0; i < n_; ++i) {
+      pid_t& p = g_children[static_cast<size_t>(i + 1)];
+      if (p <= 0) continue;
+      int st = 0;
+      if (waitpid(p, &st, WNOHANG) != p) continue;
+      status_[static_cast<size_t>(i)] = st;
+      p = 0;
+      --remaining_;
+      if (report && !planned_kill(i, st) && !(WIFEXITED(st) && WEXITSTATUS(st) == 0))
+        std::cerr << "launch: warning: node " << o_.robots[static_cast<size_t>(i)] << " ended early with "
+                  << describe_status(st) << "; the simulator will brake its robot (or time out at the start)\n";
+    }
+  }
+
+  const LaunchOptions& o_;
+  const Connection& c_;
+  const int n_;
+  std::vector<double> kill_at_;
+  std::vector<int> status_;
+  std::vector<uint8_t> early_;  // ended before the simulator did
+  int remaining_ = 0;
+};
+
 }  // namespace
 
 int launch(const LaunchOptions& o) {
@@ -60,125 +218,20 @@ int launch(const LaunchOptions& o) {
   if (c.config.empty()) c.config = shipped_loopback_config();
   if (c.config.empty()) throw ConfigError(SourceLoc{"launch", 0, 0}, "", "framework/dds/loopback.xml not found; pass --dds-config FILE");
   check_connection(c);
-  const int n = static_cast<int>(o.robots.size());
   // Every child reads the same configuration; the participant index limit fits the process count.
   setenv("CYCLONEDDS_URI", ("file://" + fs::absolute(c.config).string()).c_str(), 1);
-  setenv("GIBBSFLOCK_DDS_PARTICIPANTS", std::to_string(n + 1).c_str(), 1);
-
-  auto command = [&](const std::string& sub) {
-    std::vector<std::string> a{o.executable};
-    a.insert(a.end(), o.common_args.begin(), o.common_args.end());
-    a.push_back(sub);
-    a.insert(a.end(), o.scene_args.begin(), o.scene_args.end());
-    a.insert(a.end(), {"--domain", std::to_string(c.domain)});
-    return a;
-  };
-  std::vector<std::string> sim_cmd = command("sim");
-  sim_cmd.insert(sim_cmd.end(), {"--transport", "dds"});
-  sim_cmd.insert(sim_cmd.end(), o.sim_args.begin(), o.sim_args.end());
-
-  struct sigaction sa {};
-  sa.sa_handler = forward;
-  sigemptyset(&sa.sa_mask);
-  struct sigaction old_int {}, old_term {};
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
-  auto restore = [&] {
-    sigaction(SIGINT, &old_int, nullptr);
-    sigaction(SIGTERM, &old_term, nullptr);
-  };
-
-  g_children.assign(static_cast<size_t>(n + 1), 0);
-  std::vector<double> kill_at(static_cast<size_t>(n), -1.0);
-  for (const auto& [name, t] : o.kills) {
-    bool found = false;
-    for (int i = 0; i < n; ++i)
-      if (o.robots[static_cast<size_t>(i)] == name) {
-        kill_at[static_cast<size_t>(i)] = t;
-        found = true;
-      }
-    if (!found) throw ConfigError(SourceLoc{"--kill " + name, 0, 0}, "", "no such robot");
-  }
-  try {
-    g_children[0] = spawn(sim_cmd);
-    for (int i = 0; i < n; ++i) {
-      std::vector<std::string> a = command("node");
-      a.insert(a.end(), {"--robot", o.robots[static_cast<size_t>(i)], "--quiet"});
-      a.insert(a.end(), o.node_args.begin(), o.node_args.end());
-      if (kill_at[static_cast<size_t>(i)] >= 0) a.insert(a.end(), {"--die-at", number(kill_at[static_cast<size_t>(i)])});
-      g_children[static_cast<size_t>(i + 1)] = spawn(a);
-    }
-  } catch (...) {
-    forward(SIGTERM);
-    for (pid_t p : g_children)
-      if (p > 0) waitpid(p, nullptr, 0);
-    restore();
-    throw;
-  }
-  if (!o.quiet) std::cerr << "launch: simulator (pid " << g_children[0] << ") and " << n << " nodes on DDS domain " << c.domain << "\n";
-
-  // Wait for the simulator; a node that ends on its own meanwhile is reported at once (the run goes on without it).
+  setenv("GIBBSFLOCK_DDS_PARTICIPANTS", std::to_string(o.robots.size() + 1).c_str(), 1);
+  Launch run(o, c);
   int sim_status = 0;
-  std::vector<int> status(static_cast<size_t>(n), 0);
-  int remaining = n;
-  auto reap_nodes = [&](bool report) {
-    for (int i = 0; i < n; ++i) {
-      pid_t& p = g_children[static_cast<size_t>(i + 1)];
-      if (p <= 0) continue;
-      int st = 0;
-      if (waitpid(p, &st, WNOHANG) != p) continue;
-      status[static_cast<size_t>(i)] = st;
-      p = 0;
-      --remaining;
-      const bool planned = kill_at[static_cast<size_t>(i)] >= 0 && WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL;
-      if (report && !planned && !(WIFEXITED(st) && WEXITSTATUS(st) == 0))
-        std::cerr << "launch: warning: node " << o.robots[static_cast<size_t>(i)] << " ended early with " << describe_status(st)
-                  << "; the simulator will brake its robot (or time out at the start)\n";
-    }
-  };
-  for (;;) {
-    const pid_t r = waitpid(g_children[0], &sim_status, WNOHANG);
-    if (r == g_children[0]) break;
-    if (r < 0 && errno != EINTR) break;
-    reap_nodes(true);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  bool sim_ok = false;
+  {
+    SignalForwarding forwarding;
+    run.start();
+    sim_status = run.wait_simulator();
+    sim_ok = WIFEXITED(sim_status) && WEXITSTATUS(sim_status) == 0;
+    run.stop_nodes(sim_ok);
   }
-  g_children[0] = 0;
-  const bool sim_ok = WIFEXITED(sim_status) && WEXITSTATUS(sim_status) == 0;
-
-  // The nodes exit on the simulator's last tick; a failed simulator takes them down.
-  if (!sim_ok)
-    for (size_t k = 1; k < g_children.size(); ++k)
-      if (g_children[k] > 0) kill(g_children[k], SIGTERM);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
-  std::vector<uint8_t> early(static_cast<size_t>(n), 0);
-  for (int i = 0; i < n; ++i) early[static_cast<size_t>(i)] = g_children[static_cast<size_t>(i + 1)] == 0;
-  while (remaining > 0) {
-    reap_nodes(false);
-    if (remaining == 0) break;
-    if (std::chrono::steady_clock::now() > deadline) {
-      for (int i = 0; i < n; ++i) {
-        pid_t& p = g_children[static_cast<size_t>(i + 1)];
-        if (p <= 0) continue;
-        std::cerr << "launch: node " << o.robots[static_cast<size_t>(i)] << " did not stop; killing it\n";
-        kill(p, SIGKILL);
-        waitpid(p, &status[static_cast<size_t>(i)], 0);
-        p = 0;
-      }
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  restore();
-  for (int i = 0; i < n; ++i) {
-    const int st = status[static_cast<size_t>(i)];
-    const bool planned = kill_at[static_cast<size_t>(i)] >= 0 && WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL;
-    if (planned) {
-      if (!o.quiet) std::cerr << "launch: node " << o.robots[static_cast<size_t>(i)] << " was killed as asked (--kill)\n";
-    } else if (sim_ok && !early[static_cast<size_t>(i)] && !(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
-      std::cerr << "launch: warning: node " << o.robots[static_cast<size_t>(i)] << " ended with " << describe_status(st) << "\n";
-    }
-  }
+  run.report_nodes(sim_ok);
   if (g_signal) return 128 + g_signal;
   if (WIFEXITED(sim_status)) return WEXITSTATUS(sim_status);
   std::cerr << "launch: the simulator ended with " << describe_status(sim_status) << "\n";

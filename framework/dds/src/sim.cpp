@@ -46,6 +46,14 @@ struct Event {
   std::string detail;
 };
 
+// {"mean": scale sum / count (0 without any), "max": scale max}
+nlohmann::json stats(double sum, double max, double count, double scale = 1.0) {
+  return {{"mean", count > 0 ? scale * sum / count : 0.0}, {"max", scale * max}};
+}
+
+// States a node received per second of its uptime.
+double state_rate(const RobotLink& r) { return r.uptime > 0 ? static_cast<double>(r.received) / r.uptime : 0.0; }
+
 class SimTransport final : public CommandTransport {
  public:
   explicit SimTransport(const SimOptions& o) : o_(o) {}
@@ -63,6 +71,24 @@ class SimTransport final : public CommandTransport {
   void drain();
   void mark_lost(int i, int64_t step, double t, const std::string& why);
   bool all_answered(int64_t k) const;
+  Vec3 lockstep_command(const Simulation& sim, int i, int64_t k, const Vec3& brake, ControlReport& report,
+                        double& compute_seconds);
+  Vec3 realtime_command(RobotLink& r, int64_t k, const Vec3& brake, ControlReport& report, double& compute_seconds);
+  nlohmann::json robot_json(const RobotLink& r) const;
+  nlohmann::json state_age_ms(int64_t used) const;
+  // A counter summed, or its largest value, over the robots (in robot order).
+  template <class T>
+  T sum(T RobotLink::*counter) const {
+    T total{};
+    for (const auto& r : robots_) total += r.*counter;
+    return total;
+  }
+  template <class T>
+  T most(T RobotLink::*counter) const {
+    T largest{};
+    for (const auto& r : robots_) largest = std::max(largest, r.*counter);
+    return largest;
+  }
 
   SimOptions o_;
   std::unique_ptr<Participant> pp_;
@@ -286,7 +312,6 @@ void SimTransport::commands(const Simulation& sim, std::span<Vec3> u, std::span<
     drain();
   }
   wait_seconds_ += wall_now() - w0;
-
   for (int i = 0; i < n_; ++i) {
     const size_t ui = static_cast<size_t>(i);
     RobotLink& r = robots_[ui];
@@ -294,46 +319,55 @@ void SimTransport::commands(const Simulation& sim, std::span<Vec3> u, std::span<
     if (r.lost) {
       u[ui] = brake;
       ++r.braked;
-      continue;
-    }
-    if (lockstep) {
-      if (r.seq >= k) {
-        u[ui] = r.u;
-        report[ui] = r.report;
-        compute_seconds[ui] = r.compute_seconds;
-        r.consecutive_timeouts = 0;
-        ++r.applied;
-      } else {
-        u[ui] = brake;
-        ++r.braked;
-        ++r.timeouts;
-        ++r.consecutive_timeouts;
-        if (events_.size() < 1000)
-          events_.push_back(Event{"timeout", i, k, sim.time(), "no command within " + std::to_string(o_.timeout) + " s: braked"});
-        if (!o_.quiet) std::cerr << "\nsim: no command from " << r.name << " for step " << k << " within the timeout; it brakes\n";
-        if (r.consecutive_timeouts >= o_.lost_after)
-          mark_lost(i, k, sim.time(), "no command for " + std::to_string(r.consecutive_timeouts) + " ticks in a row");
-      }
+    } else if (lockstep) {
+      u[ui] = lockstep_command(sim, i, k, brake, report[ui], compute_seconds[ui]);
     } else {
-      const bool fresh_enough = r.seq >= 0 && static_cast<double>(k - r.seq) * dt_ <= o_.hold + 1e-9;
-      if (fresh_enough) {
-        u[ui] = r.u;
-        const int64_t age = k - r.seq;
-        r.command_age_sum += static_cast<double>(age);
-        r.command_age_max = std::max(r.command_age_max, age);
-        ++r.applied;
-        if (r.seq != r.applied_seq) {
-          report[ui] = r.report;
-          compute_seconds[ui] = r.compute_seconds;
-          r.applied_seq = r.seq;
-        }
-      } else {
-        u[ui] = brake;
-        ++r.braked;
-        ++r.stale;
-      }
+      u[ui] = realtime_command(r, k, brake, report[ui], compute_seconds[ui]);
     }
   }
+}
+
+// Lockstep: robot i's command for step k, or braking (a timeout) if none came.
+Vec3 SimTransport::lockstep_command(const Simulation& sim, int i, int64_t k, const Vec3& brake, ControlReport& report,
+                                    double& compute_seconds) {
+  RobotLink& r = robots_[static_cast<size_t>(i)];
+  if (r.seq >= k) {
+    report = r.report;
+    compute_seconds = r.compute_seconds;
+    r.consecutive_timeouts = 0;
+    ++r.applied;
+    return r.u;
+  }
+  ++r.braked;
+  ++r.timeouts;
+  ++r.consecutive_timeouts;
+  if (events_.size() < 1000)
+    events_.push_back(Event{"timeout", i, k, sim.time(), "no command within " + std::to_string(o_.timeout) + " s: braked"});
+  if (!o_.quiet) std::cerr << "\nsim: no command from " << r.name << " for step " << k << " within the timeout; it brakes\n";
+  if (r.consecutive_timeouts >= o_.lost_after)
+    mark_lost(i, k, sim.time(), "no command for " + std::to_string(r.consecutive_timeouts) + " ticks in a row");
+  return brake;
+}
+
+// Realtime: the newest command while it is at most `hold` old, else braking.
+Vec3 SimTransport::realtime_command(RobotLink& r, int64_t k, const Vec3& brake, ControlReport& report,
+                                    double& compute_seconds) {
+  const bool fresh_enough = r.seq >= 0 && static_cast<double>(k - r.seq) * dt_ <= o_.hold + 1e-9;
+  if (!fresh_enough) {
+    ++r.braked;
+    ++r.stale;
+    return brake;
+  }
+  const int64_t age = k - r.seq;
+  r.command_age_sum += static_cast<double>(age);
+  r.command_age_max = std::max(r.command_age_max, age);
+  ++r.applied;
+  if (r.seq != r.applied_seq) {
+    report = r.report;
+    compute_seconds = r.compute_seconds;
+    r.applied_seq = r.seq;
+  }
+  return r.u;
 }
 
 void SimTransport::stop(const Simulation& sim) {
@@ -353,8 +387,30 @@ void SimTransport::stop(const Simulation& sim) {
   }
 }
 
-nlohmann::json stats(double sum, double max, double count, double scale = 1.0) {
-  return {{"mean", count > 0 ? scale * sum / count : 0.0}, {"max", scale * max}};
+// A node's figures as it reported them, and the simulator's of its commands.
+nlohmann::json SimTransport::robot_json(const RobotLink& r) const {
+  using nlohmann::json;
+  json e;
+  e["robot"] = r.name;
+  e["commands"] = r.commands;
+  e["braked_steps"] = r.braked;
+  if (o_.mode == Mode::kLockstep) e["timeouts"] = r.timeouts;
+  else {
+    e["stale_steps"] = r.stale;
+    e["command_age_ticks"] = stats(r.command_age_sum, static_cast<double>(r.command_age_max), static_cast<double>(r.applied));
+  }
+  e["command_latency_ms"] = stats(r.command_wall_sum, r.command_wall_max, static_cast<double>(r.commands), 1e3);
+  e["lost"] = r.lost ? json{{"step", r.lost_step}, {"t", static_cast<double>(r.lost_step) * dt_}, {"reason", r.lost_reason}}
+                     : json(nullptr);
+  e["node"] = {{"states_received", r.received},
+               {"state_rate_hz", state_rate(r)},
+               {"states_used", r.used},
+               {"states_held", r.held},
+               {"states_lost", r.lost_states},
+               {"robots_dropped", r.dropped},
+               {"state_age_ticks", stats(r.age_sum, r.age_max, static_cast<double>(r.used))},
+               {"state_age_ms", stats(r.wall_age_sum, r.wall_age_max, static_cast<double>(r.used), 1e3)}};
+  return e;
 }
 
 std::string SimTransport::stats_json() const {
@@ -368,8 +424,12 @@ std::string SimTransport::stats_json() const {
     j["rate"] = o_.rate;
     j["hold"] = o_.hold;
     j["late_ticks"] = late_ticks_;
+    j["stale_robot_steps"] = sum(&RobotLink::stale);
+    j["command_age_ticks"] = stats(sum(&RobotLink::command_age_sum), static_cast<double>(most(&RobotLink::command_age_max)),
+                                   static_cast<double>(sum(&RobotLink::applied)));
   } else {
     j["timeout"] = o_.timeout;
+    j["timeouts"] = sum(&RobotLink::timeouts);
   }
   j["robots"] = n_;
   j["wall_seconds"] = wall;
@@ -379,91 +439,52 @@ std::string SimTransport::stats_json() const {
   j["state_publish_rate_hz"] = static_cast<double>(states_published_) / wall;
   j["commands_received"] = commands_received_;
   j["command_rate_hz"] = static_cast<double>(commands_received_) / wall;
-  int64_t timeouts = 0, braked = 0, stale = 0, used = 0, held = 0, lost_states = 0, dropped = 0, received = 0, commands = 0;
-  double age_sum = 0, age_max = 0, wall_sum = 0, wall_max = 0, node_rate_sum = 0, cmd_age_sum = 0, cmd_wall_sum = 0,
-         cmd_wall_max = 0;
-  int64_t cmd_age_max = 0, applied = 0, lost_nodes = 0, rate_nodes = 0;
-  json per = json::array();
-  for (const auto& r : robots_) {
-    json e;
-    e["robot"] = r.name;
-    e["commands"] = r.commands;
-    e["braked_steps"] = r.braked;
-    if (o_.mode == Mode::kLockstep) e["timeouts"] = r.timeouts;
-    else {
-      e["stale_steps"] = r.stale;
-      e["command_age_ticks"] = stats(r.command_age_sum, static_cast<double>(r.command_age_max), static_cast<double>(r.applied));
-    }
-    e["command_latency_ms"] = stats(r.command_wall_sum, r.command_wall_max, static_cast<double>(r.commands), 1e3);
-    e["lost"] = r.lost ? json{{"step", r.lost_step}, {"t", static_cast<double>(r.lost_step) * dt_}, {"reason", r.lost_reason}}
-                       : json(nullptr);
-    const double rate = r.uptime > 0 ? static_cast<double>(r.received) / r.uptime : 0.0;
-    e["node"] = {{"states_received", r.received},
-                 {"state_rate_hz", rate},
-                 {"states_used", r.used},
-                 {"states_held", r.held},
-                 {"states_lost", r.lost_states},
-                 {"robots_dropped", r.dropped},
-                 {"state_age_ticks", stats(r.age_sum, r.age_max, static_cast<double>(r.used))},
-                 {"state_age_ms", stats(r.wall_age_sum, r.wall_age_max, static_cast<double>(r.used), 1e3)}};
-    per.push_back(e);
-    timeouts += r.timeouts;
-    braked += r.braked;
-    stale += r.stale;
-    used += r.used;
-    held += r.held;
-    lost_states += r.lost_states;
-    dropped += r.dropped;
-    received += r.received;
-    commands += r.commands;
-    age_sum += r.age_sum;
-    age_max = std::max(age_max, r.age_max);
-    wall_sum += r.wall_age_sum;
-    wall_max = std::max(wall_max, r.wall_age_max);
-    cmd_age_sum += r.command_age_sum;
-    cmd_age_max = std::max(cmd_age_max, r.command_age_max);
-    cmd_wall_sum += r.command_wall_sum;
-    cmd_wall_max = std::max(cmd_wall_max, r.command_wall_max);
-    applied += r.applied;
-    lost_nodes += r.lost ? 1 : 0;
+  j["braked_robot_steps"] = sum(&RobotLink::braked);
+  j["command_latency_ms"] = stats(sum(&RobotLink::command_wall_sum), most(&RobotLink::command_wall_max),
+                                  static_cast<double>(sum(&RobotLink::commands)), 1e3);
+  j["lost_nodes"] = std::count_if(robots_.begin(), robots_.end(), [](const RobotLink& r) { return r.lost; });
+  double node_rate_sum = 0;
+  int64_t rate_nodes = 0;
+  for (const auto& r : robots_)
     if (r.uptime > 0) {
-      node_rate_sum += rate;
+      node_rate_sum += state_rate(r);
       ++rate_nodes;
     }
-  }
-  j["braked_robot_steps"] = braked;
-  if (o_.mode == Mode::kLockstep) j["timeouts"] = timeouts;
-  else {
-    j["stale_robot_steps"] = stale;
-    j["command_age_ticks"] = stats(cmd_age_sum, static_cast<double>(cmd_age_max), static_cast<double>(applied));
-  }
-  j["command_latency_ms"] = stats(cmd_wall_sum, cmd_wall_max, static_cast<double>(commands), 1e3);
-  j["lost_nodes"] = lost_nodes;
   j["node_state_rate_hz"] = rate_nodes > 0 ? node_rate_sum / static_cast<double>(rate_nodes) : 0.0;
+  const int64_t received = sum(&RobotLink::received), used = sum(&RobotLink::used), lost = sum(&RobotLink::lost_states);
   j["states_received_by_nodes"] = received;
   j["states_used"] = used;
-  j["states_held"] = held;
-  j["states_lost"] = lost_states;
+  j["states_held"] = sum(&RobotLink::held);
+  j["states_lost"] = lost;
   // Of the other robots' states received (every node also receives its own robot's).
   const double others = static_cast<double>(received) * (n_ > 1 ? static_cast<double>(n_ - 1) / n_ : 0.0);
-  j["loss_rate"] = others > 0 ? static_cast<double>(lost_states) / others : 0.0;
-  j["robots_dropped"] = dropped;
-  j["state_age_ticks"] = stats(age_sum, age_max, static_cast<double>(used));
-  json wa = stats(wall_sum, wall_max, static_cast<double>(used), 1e3);
+  j["loss_rate"] = others > 0 ? static_cast<double>(lost) / others : 0.0;
+  j["robots_dropped"] = sum(&RobotLink::dropped);
+  j["state_age_ticks"] = stats(sum(&RobotLink::age_sum), most(&RobotLink::age_max), static_cast<double>(used));
+  j["state_age_ms"] = state_age_ms(used);
+  json ev = json::array();
+  for (const auto& e : events_)
+    ev.push_back({{"kind", e.kind}, {"robot", robots_[static_cast<size_t>(e.robot)].name}, {"step", e.step}, {"t", e.t},
+                  {"detail", e.detail}});
+  j["events"] = ev;
+  json per = json::array();
+  for (const auto& r : robots_) per.push_back(robot_json(r));
+  j["per_robot"] = per;
+  return j.dump();
+}
+
+// How old the other robots' states were when a node used them, and the 95th
+// percentile of each command's oldest.
+nlohmann::json SimTransport::state_age_ms(int64_t used) const {
+  nlohmann::json wa =
+      stats(sum(&RobotLink::wall_age_sum), most(&RobotLink::wall_age_max), static_cast<double>(used), 1e3);
   if (!wall_age_max_samples_.empty()) {
     std::vector<double> v = wall_age_max_samples_;
     const size_t q = static_cast<size_t>(0.95 * static_cast<double>(v.size() - 1));
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(q), v.end());
     wa["p95_of_oldest_per_command"] = 1e3 * v[q];
   }
-  j["state_age_ms"] = wa;
-  json ev = json::array();
-  for (const auto& e : events_)
-    ev.push_back({{"kind", e.kind}, {"robot", robots_[static_cast<size_t>(e.robot)].name}, {"step", e.step}, {"t", e.t},
-                  {"detail", e.detail}});
-  j["events"] = ev;
-  j["per_robot"] = per;
-  return j.dump();
+  return wa;
 }
 
 }  // namespace
