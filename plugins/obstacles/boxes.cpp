@@ -10,7 +10,7 @@
 namespace gibbsflock {
 namespace {
 
-class Boxes final : public ObstacleSource {
+class Boxes final : public StaticShapeSource {
  public:
   static std::vector<ParamSpec> parameters() {
     ParamSpec size = ParamSpec::vector("size", {}, 3, "m", "full extents [sx, sy, sz] in the box's frame, each > 0")
@@ -35,12 +35,6 @@ class Boxes final : public ObstacleSource {
       shapes_.push_back(make_box(b.get_vec3("center"), size, b.get_double("yaw")));
     }
   }
-
-  std::vector<std::shared_ptr<const StaticShape>> static_shapes() const override { return shapes_; }
-  std::string describe() const override { return describe_shapes(shapes_); }
-
- private:
-  std::vector<std::shared_ptr<const StaticShape>> shapes_;
 };
 
 }  // namespace

@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kFar = 1.0e6;  // m: "unbounded" for heights, then clipped to the arena
 
-class Cylinders final : public ObstacleSource {
+class Cylinders final : public StaticShapeSource {
  public:
   static std::vector<ParamSpec> parameters() {
     // The defaults reach beyond any arena and are clipped to its floor and
@@ -40,12 +40,6 @@ class Cylinders final : public ObstacleSource {
       shapes_.push_back(make_cylinder(Eigen::Vector2d(xy.at(0), xy.at(1)), c.get_double("radius"), z_min, z_max));
     }
   }
-
-  std::vector<std::shared_ptr<const StaticShape>> static_shapes() const override { return shapes_; }
-  std::string describe() const override { return describe_shapes(shapes_); }
-
- private:
-  std::vector<std::shared_ptr<const StaticShape>> shapes_;
 };
 
 }  // namespace

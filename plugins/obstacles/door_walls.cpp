@@ -20,7 +20,7 @@ namespace {
 
 constexpr double kEps = 1e-9;  // [m] tolerance for "touching" in the checks
 
-class DoorWalls final : public ObstacleSource {
+class DoorWalls final : public StaticShapeSource {
  public:
   static std::vector<ParamSpec> parameters() {
     const double inf = std::numeric_limits<double>::infinity();
@@ -110,12 +110,9 @@ class DoorWalls final : public ObstacleSource {
     }
   }
 
-  std::vector<std::shared_ptr<const StaticShape>> static_shapes() const override { return shapes_; }
   std::vector<Opening> openings() const override { return openings_; }
-  std::string describe() const override { return describe_shapes(shapes_); }
 
  private:
-  std::vector<std::shared_ptr<const StaticShape>> shapes_;
   std::vector<Opening> openings_;
 };
 

@@ -1,5 +1,5 @@
-// Static shapes shared by the obstacle plugins, and polyline walking shared by
-// the waypoints reference and the moving spheres.
+// Static shapes shared by the obstacle plugins (and their common base), and
+// polyline walking shared by the references and the moving spheres.
 //
 // Closest points are computed analytically (FCL is used for broadphase
 // culling only: its narrowphase nearest points are unreliable in penetration,
@@ -73,6 +73,17 @@ std::string json_number(double x);
 std::string json_vector(const double* data, int n);
 inline std::string json_vector(const Vec3& v) { return json_vector(v.data(), 3); }
 std::string describe_shapes(const std::vector<std::shared_ptr<const StaticShape>>& shapes);
+
+// An obstacle plugin whose obstacles are static shapes: it reports them as
+// they are and describes them for figures.
+class StaticShapeSource : public ObstacleSource {
+ public:
+  std::vector<std::shared_ptr<const StaticShape>> static_shapes() const override { return shapes_; }
+  std::string describe() const override { return describe_shapes(shapes_); }
+
+ protected:
+  std::vector<std::shared_ptr<const StaticShape>> shapes_;
+};
 
 // Where a point moving along a polyline is.
 struct PolylinePoint {
