@@ -46,6 +46,21 @@ bool CliqueCache::live(const std::vector<int32_t>& slots, size_t s, size_t used,
   return k >= 0 && static_cast<size_t>(k) < used && blocks[static_cast<size_t>(k)].slot == static_cast<int32_t>(s);
 }
 
+// Probes `slots` (grown first if needed) from `hash` to the live block that
+// `matches` accepts, returned, or to the free slot its key would take
+// (nullptr returned); `slot` is where it stopped.
+template <class Block, class Matches>
+Block* CliqueCache::probe(std::vector<int32_t>& slots, size_t used, StableBlocks<Block>& blocks, uint64_t hash,
+                          size_t& slot, Matches matches) {
+  grow_table(slots, used);
+  const size_t mask = slots.size() - 1;
+  for (slot = hash & mask;; slot = (slot + 1) & mask) {
+    if (!live(slots, slot, used, blocks)) return nullptr;
+    Block& b = blocks[static_cast<size_t>(slots[slot])];
+    if (matches(b)) return &b;
+  }
+}
+
 // Doubles the table and re-inserts blocks 0..used-1 by their hash.
 template <class Blocks, class HashOf>
 void CliqueCache::rehash(std::vector<int32_t>& slots, size_t used, Blocks& blocks, HashOf hash_of) {
@@ -127,18 +142,13 @@ CliqueCache::Claim<MemberBlock> CliqueCache::claim_member(uint64_t snapshot, int
     std::lock_guard<SpinLock> lock(mutex_);
     begin(snapshot);
     ++claims_;
-    grow_table(member_slots_, members_used_);
-    const size_t mask = member_slots_.size() - 1;
-    size_t slot = member_hash(id, variant, neighbours) & mask;
-    for (;; slot = (slot + 1) & mask) {
-      if (!live(member_slots_, slot, members_used_, members_)) break;
-      MemberBlock& b = members_[static_cast<size_t>(member_slots_[slot])];
-      if (b.id == id && b.variant == variant && b.key_length == static_cast<int>(neighbours.size()) &&
-          std::equal(neighbours.begin(), neighbours.end(), keys_.begin() + static_cast<std::ptrdiff_t>(b.key_offset))) {
-        found = &b;
-        break;
-      }
-    }
+    size_t slot = 0;
+    found = probe(member_slots_, members_used_, members_, member_hash(id, variant, neighbours), slot,
+                  [&](const MemberBlock& b) {
+                    return b.id == id && b.variant == variant && b.key_length == static_cast<int>(neighbours.size()) &&
+                           std::equal(neighbours.begin(), neighbours.end(),
+                                      keys_.begin() + static_cast<std::ptrdiff_t>(b.key_offset));
+                  });
     if (found == nullptr) {
       // A member block of at most max_count_ candidates (publish() settles it).
       if (!take(member_doubles(max_count_))) return {nullptr, false, true};
@@ -210,17 +220,9 @@ CliqueCache::Claim<PairBlock> CliqueCache::claim_pair(uint64_t snapshot, const M
     std::lock_guard<SpinLock> lock(mutex_);
     begin(snapshot);
     ++claims_;
-    grow_table(pair_slots_, pairs_used_);
-    const size_t mask = pair_slots_.size() - 1;
-    size_t slot = pair_hash(&a, &b) & mask;
-    for (;; slot = (slot + 1) & mask) {
-      if (!live(pair_slots_, slot, pairs_used_, pairs_)) break;
-      PairBlock& e = pairs_[static_cast<size_t>(pair_slots_[slot])];
-      if (e.a == &a && e.b == &b) {
-        found = &e;
-        break;
-      }
-    }
+    size_t slot = 0;
+    found = probe(pair_slots_, pairs_used_, pairs_, pair_hash(&a, &b), slot,
+                  [&](const PairBlock& e) { return e.a == &a && e.b == &b; });
     if (found == nullptr) {
       if (!take(padded(static_cast<size_t>(a.count) * static_cast<size_t>(b.count)))) return {nullptr, false, true};
       if (pairs_used_ == pairs_.size())

@@ -195,6 +195,9 @@ class GIBBSFLOCK_SDK_LOCAL CliqueCache {
   bool take(size_t doubles);      // under the lock: counts against the limit; false when full
   template <class Blocks>
   static bool live(const std::vector<int32_t>& slots, size_t s, size_t used, const Blocks& blocks);
+  template <class Block, class Matches>
+  static Block* probe(std::vector<int32_t>& slots, size_t used, StableBlocks<Block>& blocks, uint64_t hash,
+                      size_t& slot, Matches matches);
   template <class Blocks, class HashOf>
   static void rehash(std::vector<int32_t>& slots, size_t used, Blocks& blocks, HashOf hash_of);
   size_t member_doubles(size_t count) const { return 3 * padded(3 * count) + padded(count); }
