@@ -119,29 +119,31 @@ ParamSpec ParamSpec::point_list(std::string name, int size, std::string unit, st
   s.tunable = false;
   return s;
 }
-ParamSpec ParamSpec::section(std::string name, std::vector<ParamSpec> fields, std::string doc) {
-  ParamSpec s = base(std::move(name), ParamType::Section, "", std::move(doc));
-  s.fields = std::move(fields);
+// A declaration with nested fields (Section, Records) or plugin entries (Plugin, PluginList): never tuned.
+static ParamSpec nested(std::string name, ParamType type, std::string doc) {
+  ParamSpec s = base(std::move(name), type, "", std::move(doc));
   s.tunable = false;
+  return s;
+}
+ParamSpec ParamSpec::section(std::string name, std::vector<ParamSpec> fields, std::string doc) {
+  ParamSpec s = nested(std::move(name), ParamType::Section, std::move(doc));
+  s.fields = std::move(fields);
   return s;
 }
 ParamSpec ParamSpec::records(std::string name, std::vector<ParamSpec> fields, std::string doc) {
-  ParamSpec s = base(std::move(name), ParamType::Records, "", std::move(doc));
+  ParamSpec s = nested(std::move(name), ParamType::Records, std::move(doc));
   s.fields = std::move(fields);
-  s.tunable = false;
   return s;
 }
 ParamSpec ParamSpec::plugin(std::string name, std::string kind, std::string doc) {
-  ParamSpec s = base(std::move(name), ParamType::Plugin, "", std::move(doc));
+  ParamSpec s = nested(std::move(name), ParamType::Plugin, std::move(doc));
   s.plugin_kind = std::move(kind);
   s.required = true;
-  s.tunable = false;
   return s;
 }
 ParamSpec ParamSpec::plugin_list(std::string name, std::string kind, std::string doc) {
-  ParamSpec s = base(std::move(name), ParamType::PluginList, "", std::move(doc));
+  ParamSpec s = nested(std::move(name), ParamType::PluginList, std::move(doc));
   s.plugin_kind = std::move(kind);
-  s.tunable = false;
   return s;
 }
 
@@ -195,36 +197,25 @@ const Value& Params::at(const std::string& name) const {
   if (!v) throw std::logic_error("parameter '" + name + "' is not declared at " + path);
   return *v;
 }
-static void expect(const Value& v, std::initializer_list<ParamType> types, const std::string& name, const std::string& path) {
+// The declared value `name` of `p`, which must be of one of `types` (a plugin
+// reading its own declarations wrongly is a programming error).
+static const Value& typed(const Params& p, const std::string& name, std::initializer_list<ParamType> types) {
+  const Value& v = p.at(name);
   for (ParamType t : types)
-    if (v.type == t) return;
-  throw std::logic_error("parameter '" + name + "' at " + path + " is a " + to_string(v.type));
+    if (v.type == t) return v;
+  throw std::logic_error("parameter '" + name + "' at " + p.path + " is a " + to_string(v.type));
 }
 double Params::get_double(const std::string& name) const {
-  const Value& v = at(name);
-  if (v.type == ParamType::Int) return static_cast<double>(v.i);
-  expect(v, {ParamType::Double}, name, path);
-  return v.d;
+  const Value& v = typed(*this, name, {ParamType::Double, ParamType::Int});
+  return v.type == ParamType::Int ? static_cast<double>(v.i) : v.d;
 }
-int64_t Params::get_int(const std::string& name) const {
-  const Value& v = at(name);
-  expect(v, {ParamType::Int}, name, path);
-  return v.i;
-}
-bool Params::get_bool(const std::string& name) const {
-  const Value& v = at(name);
-  expect(v, {ParamType::Bool}, name, path);
-  return v.b;
-}
+int64_t Params::get_int(const std::string& name) const { return typed(*this, name, {ParamType::Int}).i; }
+bool Params::get_bool(const std::string& name) const { return typed(*this, name, {ParamType::Bool}).b; }
 const std::string& Params::get_string(const std::string& name) const {
-  const Value& v = at(name);
-  expect(v, {ParamType::String, ParamType::Choice}, name, path);
-  return v.s;
+  return typed(*this, name, {ParamType::String, ParamType::Choice}).s;
 }
 const std::vector<double>& Params::get_vector(const std::string& name) const {
-  const Value& v = at(name);
-  expect(v, {ParamType::Vector}, name, path);
-  return v.vec;
+  return typed(*this, name, {ParamType::Vector}).vec;
 }
 Vec3 Params::get_vec3(const std::string& name) const {
   const auto& x = get_vector(name);
@@ -232,34 +223,22 @@ Vec3 Params::get_vec3(const std::string& name) const {
   return Vec3(x[0], x[1], x[2]);
 }
 const std::vector<std::string>& Params::get_strings(const std::string& name) const {
-  const Value& v = at(name);
-  expect(v, {ParamType::Strings}, name, path);
-  return v.strings;
+  return typed(*this, name, {ParamType::Strings}).strings;
 }
 const std::vector<std::vector<double>>& Params::get_points(const std::string& name) const {
-  const Value& v = at(name);
-  expect(v, {ParamType::Points}, name, path);
-  return v.points;
+  return typed(*this, name, {ParamType::Points}).points;
 }
 const Params& Params::get_section(const std::string& name) const {
-  const Value& v = at(name);
-  expect(v, {ParamType::Section}, name, path);
-  return v.records.at(0);
+  return typed(*this, name, {ParamType::Section}).records.at(0);
 }
 const std::vector<Params>& Params::get_records(const std::string& name) const {
-  const Value& v = at(name);
-  expect(v, {ParamType::Records}, name, path);
-  return v.records;
+  return typed(*this, name, {ParamType::Records}).records;
 }
 const PluginEntry& Params::get_plugin(const std::string& name) const {
-  const Value& v = at(name);
-  expect(v, {ParamType::Plugin}, name, path);
-  return v.plugins.at(0);
+  return typed(*this, name, {ParamType::Plugin}).plugins.at(0);
 }
 const std::vector<PluginEntry>& Params::get_plugins(const std::string& name) const {
-  const Value& v = at(name);
-  expect(v, {ParamType::PluginList}, name, path);
-  return v.plugins;
+  return typed(*this, name, {ParamType::PluginList}).plugins;
 }
 void Params::fail(const std::string& name, const std::string& message) const {
   const Value* v = find(name);
