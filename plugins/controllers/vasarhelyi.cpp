@@ -41,12 +41,21 @@ namespace {
 
 constexpr double kTiny = 1e-9;  // [m] or [m/s]: below this a vector has no direction
 
-// The braking curve: the largest speed from which one stops within r.
-double braking(double r, double a, double p) {
-  if (r <= 0.0 || a <= 0.0 || p <= 0.0) return 0.0;
-  if (r * p < a / p) return r * p;
-  return std::sqrt(2.0 * a * r - a * a / (p * p));
-}
+// The braking curve D(r, a, p): the largest speed from which one stops within r.
+struct BrakingCurve {
+  double p = 0.3;  // slope [1/s]
+  double a = 0.2;  // deceleration [m/s^2]
+
+  // Its parameters p_<term> and a_<term>.
+  static BrakingCurve read(const Params& params, const std::string& term) {
+    return {params.get_double("p_" + term), params.get_double("a_" + term)};
+  }
+  double at(double r) const {
+    if (r <= 0.0 || a <= 0.0 || p <= 0.0) return 0.0;
+    if (r * p < a / p) return r * p;
+    return std::sqrt(2.0 * a * r - a * a / (p * p));
+  }
+};
 
 Vec3 tie_break(int32_t self, int32_t other) {
   if (self == other) return Vec3::Zero();
@@ -97,12 +106,10 @@ class Vasarhelyi final : public Controller {
     k_n_rep_ = p.get_string("k_n_target") == "r0_rep";
     C_frict_ = p.get_double("C_frict");
     v_frict_ = p.get_double("v_frict");
-    p_frict_ = p.get_double("p_frict");
-    a_frict_ = p.get_double("a_frict");
+    frict_curve_ = BrakingCurve::read(p, "frict");
     r0_shill_ = p.get_double("r0_shill");
     v_shill_ = p.get_double("v_shill");
-    p_shill_ = p.get_double("p_shill");
-    a_shill_ = p.get_double("a_shill");
+    shill_curve_ = BrakingCurve::read(p, "shill");
     dyn_shill_ = p.get_string("dynamic_obstacles") == "shill";
     v_max_ = p.get_double("v_max");
     k_track_ = p.get_double("k_track");
@@ -143,7 +150,7 @@ class Vasarhelyi final : public Controller {
       if (r < r0_rep) vd += p_rep_ * (r0_rep - r) * (r > kTiny ? Vec3(rij / r) : tie_break(self.id, nb.id));
       const Vec3 dv = nb.state.v - vi;
       const double vij = dv.norm();
-      const double slack = std::max(v_frict_, braking(r - r0_frict, a_frict_, p_frict_));
+      const double slack = std::max(v_frict_, frict_curve_.at(r - r0_frict));
       if (vij > slack) vd += C_frict_ * (vij - slack) / vij * dv;
     }
 
@@ -181,15 +188,17 @@ class Vasarhelyi final : public Controller {
   Vec3 shill(const Vec3& vi, const Vec3& vs, double dist) const {
     const Vec3 dv = vs - vi;
     const double vis = dv.norm();
-    const double allowed = braking(dist - r0_shill_, a_shill_, p_shill_);
+    const double allowed = shill_curve_.at(dist - r0_shill_);
     if (vis > allowed && vis > kTiny) return (vis - allowed) / vis * dv;
     return Vec3::Zero();
   }
 
   double r0_rep_ = 0.421, r_cluster_ = 0.4631, p_rep_ = 3.0, r0_frict_ = 0.3, k_n_ = 1.6;
   bool frict_offset_ = false, k_n_rep_ = false, dyn_shill_ = true;
-  double C_frict_ = 0.25, v_frict_ = 0.1, p_frict_ = 0.3, a_frict_ = 0.2;
-  double r0_shill_ = 0.1, v_shill_ = 0.1, p_shill_ = 0.3, a_shill_ = 0.2;
+  double C_frict_ = 0.25, v_frict_ = 0.1;
+  BrakingCurve frict_curve_;
+  double r0_shill_ = 0.1, v_shill_ = 0.1;
+  BrakingCurve shill_curve_;
   double v_max_ = 0.3, k_track_ = 0.5, v_nav_max_ = 0.3, tau_ = 0.05;
 };
 
