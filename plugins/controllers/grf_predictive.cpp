@@ -131,7 +131,8 @@ class GrfPredictive final : public Controller {
           ctx.group_shared("grf_predictive/clique_cache", [] { return std::make_shared<CliqueCache>(); }));
       const size_t g = static_cast<size_t>(std::max(1, scene.group_count));
       const auto step = cache_blocks(static_cast<size_t>(std::clamp(scene.group_count, 1, 13)), pairs_possible);
-      shared_->reserve(g * step[0], g * step[1], static_cast<size_t>(capacity_), g * step[2], static_cast<size_t>(pair_entries));
+      shared_->reserve(g * step[0], g * step[1], static_cast<size_t>(capacity_), g * step[2],
+                       static_cast<size_t>(pair_entries));
       shared_->limit();
     }
   }

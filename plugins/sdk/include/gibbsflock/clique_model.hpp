@@ -48,8 +48,10 @@ class GIBBSFLOCK_SDK_LOCAL CliqueModel {
   // The same keys without the states.
   int neighbour_keys(int h) {
     int nn = 0;
-    for (int k = 0; k < c_; ++k)
-      if (near(h, order_[static_cast<size_t>(k)])) keys_[static_cast<size_t>(nn++)] = key(order_[static_cast<size_t>(k)]);
+    for (int k = 0; k < c_; ++k) {
+      const int j = order_[static_cast<size_t>(k)];
+      if (near(h, j)) keys_[static_cast<size_t>(nn++)] = key(j);
+    }
     return nn;
   }
   std::span<const RobotState> neighbour_states(int nn) const { return {states_.data(), static_cast<size_t>(nn)}; }
@@ -59,7 +61,8 @@ class GIBBSFLOCK_SDK_LOCAL CliqueModel {
   // must. Returns false if the cache refused the claim.
   template <class Fill>
   bool member(int h, int32_t variant, int nn, Fill&& fill) {
-    auto claim = cache_->claim_member(snapshot_, key(h), variant, std::span<const int32_t>(keys_.data(), static_cast<size_t>(nn)));
+    const std::span<const int32_t> keys(keys_.data(), static_cast<size_t>(nn));
+    auto claim = cache_->claim_member(snapshot_, key(h), variant, keys);
     if (claim.refused) return false;
     if (claim.compute)
       fill_or_abandon(*claim.block, fill);
