@@ -243,6 +243,9 @@ const std::vector<std::vector<double>>& Params::get_points(const std::string& na
 }
 const Params& Params::get_section(const std::string& name) const {
   const Value& v = at(name);
+  // A nested plugin entry reads as the section of its parameters (the scene's
+  // `sensing:` was a host section before it named a sensing plugin).
+  if (v.type == ParamType::Plugin && !v.plugins.empty()) return v.plugins[0].params;
   expect(v, {ParamType::Section}, name, path);
   return v.records.at(0);
 }

@@ -8,7 +8,7 @@
 #include <set>
 
 #include "gibbsflock/registry.hpp"
-#include "gibbsflock/sensing.hpp"
+#include "gibbsflock/sensing_model.hpp"
 
 namespace fs = std::filesystem;
 
@@ -53,21 +53,9 @@ const std::vector<ParamSpec>& scene_schema() {
         "robot groups; groups do not communicate, each is a dynamic obstacle to the others");
     groups.required = true;
     s.push_back(groups);
-    s.push_back(ParamSpec::section(
-        "sensing",
-        {ParamSpec::real("position_noise", 0.0, "m", 0.0, inf,
-                         "sigma of seeded Gaussian noise per axis on perceived positions of other robots"),
-         ParamSpec::real("velocity_noise", 0.0, "m/s", 0.0, inf, "sigma of the noise on perceived velocities"),
-         ParamSpec::real("delay", 0.0, "s", 0.0, inf, "age of every heard robot state; a multiple of time.dt"),
-         ParamSpec::real("packet_loss", 0.0, "", 0.0, 1.0,
-                         "probability that a robot misses another robot's state in a step; the last state "
-                         "received is used instead, with its age")
-             .open_upper(),
-         ParamSpec::positive("max_age", 0.5, "s", "a held state older than this is forgotten: that robot is not perceived"),
-         ParamSpec::boolean("obstacle_noise", true, "apply the position and velocity noise to moving obstacles too"),
-         ParamSpec::boolean("extrapolate", false,
-                            "perceive a delayed or held state moved forward by its age at its heard velocity")},
-        "imperfect sensing and communication (all zero: exact, the paper's setting)"));
+    s.push_back(ParamSpec::plugin("sensing", "sensing",
+                                  "how each robot perceives the others: a sensing plugin (exact, noisy, ...); a "
+                                  "section without `type:` is the noisy model with its options, no section is exact"));
     s.push_back(ParamSpec::section(
         "success",
         {ParamSpec::positive("centroid_tolerance", 0.3, "m", "each group's centroid within this of its goal at the end"),
@@ -181,10 +169,29 @@ bool plain_name(const std::string& n) {
 
 // Robots in one scene, all groups together: beyond this a run would not fit a machine.
 constexpr int64_t kMaxRobots = 100000;
-// Robot states kept for the sensing delay, all robots together.
-constexpr int64_t kMaxDelayHistory = 20'000'000;
 
-void check_scene(const Params& s) {
+// The sensing model is configured once here, so that its own checks (e.g. the
+// noisy model's delay on the step grid) are errors of loading the scene.
+void check_sensing(const Params& s, int64_t robots, const std::string& dir, const Registry& registry) {
+  SceneInfo info;
+  info.scene_name = s.get_string("name");
+  info.scene_dir = dir;
+  info.seed = static_cast<uint64_t>(s.get_int("seed"));
+  const Params& time = s.get_section("time");
+  info.dt = time.get_double("dt");
+  info.duration = time.get_double("duration");
+  const Params& robot = s.get_section("robot");
+  info.limits = Limits{robot.get_double("radius"), robot.get_double("v_max"), robot.get_double("u_max"),
+                       robot.get_double("sensing_radius")};
+  info.plant = Plant(info.limits.u_max, info.limits.v_max);
+  info.arena_min = s.get_section("arena").get_vec3("min");
+  info.arena_max = s.get_section("arena").get_vec3("max");
+  info.robot_count = static_cast<int>(robots);
+  HostBuildContext ctx(registry, info);
+  (void)ctx.create<SensingModel>(s.get_plugin("sensing"));
+}
+
+void check_scene(const Params& s, const std::string& dir, const Registry& registry) {
   if (!plain_name(s.get_string("name")))
     s.fail("name", "a scene name may use letters, digits, '_', '-' and '.' (not first), at most 100 characters: it "
                    "names the result folder");
@@ -193,20 +200,14 @@ void check_scene(const Params& s) {
   if (!((hi.array() > lo.array()).all())) arena.fail("max", "arena max must exceed min on every axis");
   const Params& time = s.get_section("time");
   if (time.get_double("dt") > time.get_double("duration")) time.fail("dt", "dt is longer than the duration");
-  const SensingOptions sensing = SensingOptions::from(s.get_section("sensing"), time.get_double("dt"));
-  // Before anything is allocated: the robot count over all groups, and the delay history it implies.
+  // Before anything is allocated: the robot count over all groups (the sensing model may bound its memory by it).
   int64_t robots = 0;
   for (const Params& g : s.get_records("groups")) {
     robots += g.get_int("count");
     if (robots > kMaxRobots)
       g.fail("count", "more than " + std::to_string(kMaxRobots) + " robots in the scene, all groups together");
   }
-  if (robots * (sensing.delay_steps + 1) > kMaxDelayHistory)
-    s.get_section("sensing").fail("delay", "the delay history would hold " + std::to_string(robots * (sensing.delay_steps + 1)) +
-                                               " robot states (robots x (delay/dt + 1)); at most " +
-                                               std::to_string(kMaxDelayHistory));
-  if (sensing.packet_loss > 0 && sensing.max_age + 1e-9 < sensing.delay_steps * time.get_double("dt"))
-    s.get_section("sensing").fail("max_age", "max_age is shorter than the delay: every held state would be too old to use");
+  check_sensing(s, robots, dir, registry);
   const Params& robot = s.get_section("robot");
   if (robot.get_double("sensing_radius") <= 2 * robot.get_double("radius"))
     robot.fail("sensing_radius", "sensing radius must exceed the robot diameter 2*radius, or collisions go unseen");
@@ -224,6 +225,30 @@ void check_scene(const Params& s) {
     if (g.get_double("spacing") <= 2 * robot.get_double("radius") + 2 * std::sqrt(3.0) * g.get_double("jitter"))
       g.fail("spacing", "start spacing minus jitter leaves robots overlapping (need spacing > 2*radius + 2*sqrt(3)*jitter)");
   }
+}
+
+// `sensing:` names a sensing plugin. Written as before, without `type:`, it is
+// the noisy model with the options given (all zero: exact); no section at all
+// is the exact model. A `type:` the user wrote is kept as written.
+void default_sensing(ConfigNode& tree) {
+  ConfigNode* s = tree.get("sensing");
+  ConfigNode type;
+  type.kind = ConfigNode::Kind::Scalar;
+  if (!s) {
+    ConfigNode exact;
+    exact.kind = ConfigNode::Kind::Map;
+    exact.loc = tree.loc;
+    type.scalar = "exact";
+    type.loc = tree.loc;
+    exact.set("type", type, tree.loc);
+    tree.set("sensing", std::move(exact), tree.loc);
+    return;
+  }
+  if (s->kind == ConfigNode::Kind::Null) s->kind = ConfigNode::Kind::Map;  // `sensing:` alone: every option at its default
+  if (!s->is_map() || s->get("type")) return;
+  type.scalar = "noisy";
+  type.loc = s->loc;
+  s->set("type", type, s->loc);
 }
 
 LoadedScene finish(ConfigNode tree, const std::string& file, const std::string& dir, const SceneOptions& options,
@@ -267,9 +292,10 @@ LoadedScene finish(ConfigNode tree, const std::string& file, const std::string& 
     seed.loc = SourceLoc{"--seed", 0, 0};
     tree.set("seed", seed, seed.loc);
   }
+  default_sensing(tree);
   load_declared_libraries(tree, dir, registry, options.allow_libraries);
   out.params = validate_section(tree, scene_schema(), registry, "");
-  check_scene(out.params);
+  check_scene(out.params, dir, registry);
   out.tree = std::move(tree);
   return out;
 }

@@ -70,6 +70,11 @@ SceneRuntime::SceneRuntime(const LoadedScene& scene, const Registry& registry, i
     gs.threads = std::max(1, threads);
     contexts_[gk]->set_scene(std::move(gs));
   }
+  SceneInfo sensing = info;
+  sensing.robot_count = robot_count();
+  sensing.threads = std::max(1, threads);
+  sensing_context_ = std::make_unique<HostBuildContext>(registry_, std::move(sensing));
+  sensing_entry_ = &s.get_plugin("sensing");
 }
 
 SceneRuntime::~SceneRuntime() {
@@ -189,6 +194,10 @@ int SceneRuntime::max_obstacle_points(int g) const {
 Owned<Controller> SceneRuntime::make_controller(int i) const {
   const size_t g = static_cast<size_t>(group_of_[static_cast<size_t>(i)]);
   return contexts_[g]->create<Controller>(*controller_entries_[g]);
+}
+
+Owned<SensingModel> SceneRuntime::make_sensing_model() const {
+  return sensing_context_->create<SensingModel>(*sensing_entry_);
 }
 
 void SceneRuntime::moving_obstacles(double t, std::vector<BetaPoint>& out) const {

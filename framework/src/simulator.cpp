@@ -19,8 +19,8 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
     : scene_(std::make_unique<SceneRuntime>(scene, registry, options.threads)),
       transport_(options.transport),
       loop_(options.threads),
-      perception_(*scene_, !SensingOptions::from(scene.params.get_section("sensing"), scene_->settings().dt).exact()),
-      sensing_(SensingOptions::from(scene.params.get_section("sensing"), scene_->settings().dt), *scene_) {
+      sensing_(*scene_),
+      perception_(*scene_, !sensing_.exact()) {
   if (transport_) commands_ = std::make_unique<TransportCommands>(*transport_);
   else commands_ = std::make_unique<InProcessControllers>(*scene_, loop_);
   metrics_ = std::make_unique<MetricsAccumulator>(*scene_);
@@ -75,14 +75,10 @@ void Simulation::finish() {
 // World and perception at the current state, then what each robot hears.
 void Simulation::perceive() {
   ++snapshot_;
-  sensing_.record(step_, states_, u_prev_);
   perception_.perceive(time(), states_, loop_);
   const Perception& truth = perception_.truth();
   const int n = robot_count();
-  if (!sensing_.exact()) {
-    auto view_one = [&](int i) { sensing_.view(step_, i, truth, limits()); };
-    loop_(n, view_one);
-  }
+  if (!sensing_.exact()) sensing_.perceive(SensingInput{step_, time(), states_, u_prev_, truth.moving}, truth, loop_);
   for (int i = 0; i < n; ++i) {
     const size_t ui = static_cast<size_t>(i);
     const auto& obs = sensing_.exact() ? truth.obstacles[ui] : sensing_.obstacles(i);

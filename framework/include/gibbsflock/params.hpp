@@ -129,7 +129,7 @@ struct Params {
   const std::vector<std::string>& get_strings(const std::string& name) const;
   Vec3 get_vec3(const std::string& name) const;
   const std::vector<std::vector<double>>& get_points(const std::string& name) const;
-  const Params& get_section(const std::string& name) const;
+  const Params& get_section(const std::string& name) const;  // also a Plugin entry's parameters
   const std::vector<Params>& get_records(const std::string& name) const;
   const PluginEntry& get_plugin(const std::string& name) const;
   const std::vector<PluginEntry>& get_plugins(const std::string& name) const;

@@ -16,6 +16,7 @@
 #include "gibbsflock/reference.hpp"
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/scene.hpp"
+#include "gibbsflock/sensing_model.hpp"
 
 namespace gibbsflock {
 
@@ -82,6 +83,9 @@ class SceneRuntime {
   int max_obstacle_points(int g) const;
   // Robot i's controller, built from its group's preset.
   Owned<Controller> make_controller(int i) const;
+  // The scene's sensing model (`sensing:`), configured but not started; and its entry.
+  Owned<SensingModel> make_sensing_model() const;
+  const PluginEntry& sensing_entry() const { return *sensing_entry_; }
 
  private:
   void read_settings(const Params& s);
@@ -100,6 +104,8 @@ class SceneRuntime {
   std::vector<GroupRuntime> groups_;
   std::vector<std::unique_ptr<HostBuildContext>> contexts_;  // one per group, kept for the controllers
   std::vector<const PluginEntry*> controller_entries_;
+  std::unique_ptr<HostBuildContext> sensing_context_;
+  const PluginEntry* sensing_entry_ = nullptr;
   std::vector<RobotState> start_;
   std::vector<int> group_of_;
 };

@@ -1,20 +1,26 @@
-// Imperfect sensing and communication: how robot i perceives another robot j
-// (the realism knobs of Vasarhelyi's robotsim). The simulator keeps the true
-// states for the metrics; controllers see only the perceived view.
+// The sensing stage of a step: how robot i perceives another robot j, through
+// the scene's sensing plugin (sensing_model.hpp; docs/sensing.md). The
+// simulator keeps the true states for the metrics; controllers see only the
+// perceived view. An exact model (the paper's setting) has no view: the
+// controllers see the truth directly.
 #pragma once
 #include <cstdint>
 #include <span>
 #include <vector>
 
 #include "gibbsflock/params.hpp"
+#include "gibbsflock/sensing_model.hpp"
 #include "gibbsflock/step.hpp"
 #include "gibbsflock/types.hpp"
+#include "gibbsflock/worker_pool.hpp"
 
 namespace gibbsflock {
 
 class SceneRuntime;
 
-// The scene's `sensing:` section. All zero: exact sensing (the paper's setting).
+// The settings metrics.json reports for a sensing model (its `sensing` block):
+// the model's parameters of these names (the `noisy` model declares all of
+// them); one it does not declare reads as its exact value (0, or the default).
 struct SensingOptions {
   double position_noise = 0.0;  // sigma of Gaussian noise per axis on perceived positions [m]
   double velocity_noise = 0.0;  // sigma on perceived velocities [m/s]
@@ -27,71 +33,37 @@ struct SensingOptions {
   bool exact() const {
     return position_noise == 0.0 && velocity_noise == 0.0 && delay_steps == 0 && packet_loss == 0.0;
   }
-  // Reads a validated `sensing` section; fails at the key if delay is not a multiple of dt.
+  // Reads a validated `sensing` entry's parameters (Params::get_section("sensing")
+  // gives them); fails at the key if delay is not a multiple of dt.
   static SensingOptions from(const Params& sensing, double dt);
 };
 
-// Counter-based draws keyed by (step, observer, target, component): a draw
-// does not depend on which thread perceives first or on what else was drawn,
-// so noisy runs stay byte-identical across thread counts.
-class SensingNoise {
+// Observer i's view through a model: clears the buffers, asks the model, then
+// sorts the beta-points canonically. The simulator and a robot's node both call it.
+void sensing_view(SensingModel& model, const SensingInput& in, const SensingTruth& truth,
+                  std::vector<Agent>& neighbours, std::vector<BetaPoint>& obstacles, SensingStats& stats);
+
+// The simulator's sensing stage: the scene's model, and every robot's view with
+// buffers reserved once.
+class SensingStage {
  public:
-  explicit SensingNoise(uint64_t seed) : seed_(seed) {}
-  double uniform(int64_t step, int observer, int target, int component) const;  // [0, 1)
-  double gaussian(int64_t step, int observer, int target, int component) const;  // N(0, 1)
-  Vec3 gaussian3(int64_t step, int observer, int target, int component) const;   // components c, c+1, c+2
-
- private:
-  uint64_t seed_;
-};
-
-// Per-robot counters of what was heard; summed into metrics.json.
-struct SensingStats {
-  int64_t heard = 0;    // robot states received fresh
-  int64_t lost = 0;     // states missed (packet loss)
-  int64_t held = 0;     // missed, but an earlier state was used instead
-  int64_t dropped = 0;  // missed with nothing recent enough: the robot was not perceived
-  double sum_age = 0.0;  // over every state used (fresh and held)
-  double max_age = 0.0;
-  void add(const SensingStats& o);
-};
-
-// The sensing stage: what each robot hears of the others, from the truth of
-// the perception stage (noise, delay, loss with held states). Exact sensing
-// (the paper's setting) has no view: controllers see the truth directly.
-class SensingModel {
- public:
-  SensingModel(const SensingOptions& options, const SceneRuntime& scene);
+  explicit SensingStage(const SceneRuntime& scene);
+  ~SensingStage();
   bool exact() const { return exact_; }
-  const SensingOptions& options() const { return o_; }
-  // Once per step before perception: keeps the states that delayed messages carry.
-  void record(int64_t step, std::span<const RobotState> states, std::span<const Vec3> u_prev);
-  // Robot i's view at `step`: heard neighbours and beta-points (static points exact).
-  void view(int64_t step, int i, const Perception& truth, const Limits& limits);
+  const SensingOptions& options() const { return options_; }
+  const SensingModel& model() const { return *model_; }
+  // Once per step after perception, when not exact: the model records the
+  // step, then every robot's view is made (in parallel).
+  void perceive(const SensingInput& in, const Perception& truth, RobotLoop& loop);
   std::span<const Agent> neighbours(int i) const { return view_neighbours_[static_cast<size_t>(i)]; }
   std::span<Agent> neighbours(int i) { return view_neighbours_[static_cast<size_t>(i)]; }
   const std::vector<BetaPoint>& obstacles(int i) const { return view_obstacles_[static_cast<size_t>(i)]; }
   SensingStats stats() const;
 
  private:
-  struct Heard {
-    int32_t id = -1;
-    int64_t stamp = 0;  // step the state was measured at
-    RobotState state;   // as heard, noise included
-    Vec3 u_prev = Vec3::Zero();
-  };
-  bool hear(int64_t step, int i, int j, RobotState& x, Vec3& u, double& age);
-
-  SensingOptions o_;
+  Owned<SensingModel> model_;
   bool exact_ = true;
-  SensingNoise noise_;
-  double dt_ = 0.05;
-  int n_ = 0;
-  std::span<const RobotState> now_;  // this step's true states (set by record)
-  std::span<const Vec3> now_u_;
-  std::vector<RobotState> history_, initial_;  // ring of the last delay+1 steps' states, robot-major per slot
-  std::vector<Vec3> history_u_;
-  std::vector<std::vector<Heard>> heard_;            // last state received from each robot (with packet loss)
+  SensingOptions options_;
   std::vector<std::vector<Agent>> view_neighbours_;  // neighbours as heard
   std::vector<std::vector<BetaPoint>> view_obstacles_;
   std::vector<SensingStats> stats_;

@@ -87,8 +87,9 @@ class Simulation {
   std::span<const Agent> clique(int i);
   std::span<const BetaPoint> perceived(int i) const;
   const Perception& truth() const { return perception_.truth(); }
+  // The sensing stage: the scene's model (exact() when controllers see the truth) and what metrics.json reports of it.
   const SensingOptions& sensing() const { return sensing_.options(); }
-  const SensingModel& sensing_model() const { return sensing_; }
+  const SensingStage& sensing_model() const { return sensing_; }
   SensingStats sensing_stats() const { return sensing_.stats(); }
   // Robot-steps whose control exceeded time.control_budget (wall time; 0 without a budget).
   int64_t over_budget_steps() const;
@@ -108,8 +109,8 @@ class Simulation {
   std::unique_ptr<SceneRuntime> scene_;
   CommandTransport* transport_ = nullptr;
   RobotLoop loop_;
+  SensingStage sensing_;  // before the perception stage, which keeps other-group robots only for a model
   PerceptionStage perception_;
-  SensingModel sensing_;
   std::unique_ptr<CommandSource> commands_;
   std::unique_ptr<MetricsAccumulator> metrics_;
   std::unique_ptr<StepObserver> budget_;

@@ -1,0 +1,5 @@
+file(GLOB plugin_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${plugin_sources})
+  get_filename_component(name ${src} NAME_WE)
+  gibbsflock_add_plugin(${name} ${src})
+endforeach()
