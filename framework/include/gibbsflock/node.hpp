@@ -1,9 +1,11 @@
 // One robot's controller on its own, as a robot's process runs it: it holds
 // only what that robot needs (the built scene's world and its group's
-// reference, its perception buffers and its controller), and computes its
-// control from the states it heard, with the simulator's own perception code
-// (perception.hpp). Given the true states it returns exactly the in-process
-// command, bit for bit. Transport-independent: framework/dds feeds it.
+// reference, its perception buffers, the scene's sensing model and its
+// controller), and computes its control from the states it heard, with the
+// simulator's own perception code (perception.hpp) and the same sensing
+// model (sensing_model.hpp). Given the true states it returns exactly the
+// in-process command, bit for bit, with any sensing model. Transport-
+// independent: framework/dds feeds it.
 #pragma once
 #include <memory>
 #include <span>
@@ -14,6 +16,7 @@
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/scene.hpp"
 #include "gibbsflock/scene_runtime.hpp"
+#include "gibbsflock/sensing.hpp"
 
 namespace gibbsflock {
 
@@ -46,19 +49,37 @@ class RobotNode {
   const SceneRuntime& scene() const { return *scene_; }
 
   // The robot's control at `step` (t = step dt) from what it heard. The robot's
-  // own entry must be known. Throws RunError if the controller throws.
+  // own entry must be known. Call it once per step, in step order (a sensing
+  // model keeps what it heard). Throws RunError if the controller throws.
+  //
+  // With an exact sensing model the clique is the perception of the heard
+  // states. Otherwise the node runs the model as the simulator does, for its
+  // own robot and for every robot of its group (a neighbour carries its own
+  // view as its obstacles, and its view depends on what it heard before).
   Vec3 compute(int64_t step, const HeardStates& heard, ControlReport& report);
+  // What this node's robot heard through the sensing model so far (zero when exact).
+  const SensingStats& sensing_stats() const { return own_stats(); }
 
  private:
   void perceive(const PerceptionInput& in, const HeardStates& heard, int i, std::vector<int>& nb,
-                std::vector<BetaPoint>& beta) const;
+                std::vector<BetaPoint>& beta, std::vector<int>* others = nullptr) const;
+  void perceive_exact(const PerceptionInput& in, const HeardStates& heard);
+  void perceive_through_model(int64_t step, double t, const PerceptionInput& in, const HeardStates& heard);
+  const SensingStats& own_stats() const;
   int robot_;
   std::unique_ptr<SceneRuntime> scene_;
   Owned<Controller> controller_;
+  Owned<SensingModel> sensing_;
   std::vector<BetaPoint> moving_;
   std::vector<int> neighbours_, scratch_;
   std::vector<std::vector<BetaPoint>> beta_;  // [0]: the robot's own, then one per neighbour
   std::vector<Agent> clique_;
+  // With a sensing model, per robot of the group (index - group's first): the
+  // true perception from the heard states, and the view through the model.
+  std::vector<std::vector<int>> truth_neighbours_, truth_others_;
+  std::vector<std::vector<BetaPoint>> truth_beta_, view_beta_;
+  std::vector<std::vector<Agent>> view_neighbours_;
+  std::vector<SensingStats> stats_;
 };
 
 }  // namespace gibbsflock
