@@ -1,6 +1,7 @@
 // A robot's node (RobotNode) computes, from the true states, exactly the
 // in-process command: the transport seam with every robot's node in this
-// process gives a byte-identical trajectory.
+// process (support/nodes_in_process.hpp) gives a byte-identical trajectory.
+// With imperfect sensing: tests/sensing/test_noisy.cpp.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "gibbsflock/node.hpp"
 #include "gibbsflock/simulator.hpp"
 #include "gibbsflock/run.hpp"
+#include "support/nodes_in_process.hpp"
 #include "support/plugin_test.hpp"
 
 using namespace gibbsflock;
@@ -17,30 +19,7 @@ namespace fs = std::filesystem;
 
 namespace {
 const std::string kScenes = std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios";
-
-
-// Every robot's node in this process, fed with the true states.
-class NodesInProcess : public CommandTransport {
- public:
-  NodesInProcess(const LoadedScene& scene, const Registry& registry, int n) {
-    for (int i = 0; i < n; ++i) nodes_.push_back(std::make_unique<RobotNode>(scene, registry, i));
-  }
-  std::string name() const override { return "nodes_in_process"; }
-  void commands(const Simulation& sim, std::span<Vec3> u, std::span<ControlReport> report, std::span<double>) override {
-    const size_t n = static_cast<size_t>(sim.robot_count());
-    known_.assign(n, 1);
-    HeardStates h;
-    h.states = std::span<const RobotState>(sim.states().data(), n);
-    h.u_prev = std::span<const Vec3>(sim.u_prev().data(), n);
-    h.group = std::span<const int>(sim.robot_group().data(), n);
-    h.known = std::span<const uint8_t>(known_.data(), n);
-    for (size_t i = 0; i < n; ++i) u[i] = nodes_[i]->compute(sim.step_index(), h, report[i]);
-  }
-
- private:
-  std::vector<std::unique_ptr<RobotNode>> nodes_;
-  std::vector<uint8_t> known_;
-};
+using gibbsflock::testing::NodesInProcess;
 
 void expect_same(const std::string& scene_file, const std::vector<std::string>& sets, const std::string& preset = "") {
   SceneOptions o;

@@ -1,14 +1,19 @@
-// Imperfect sensing and communication: noise, delay and packet loss as the
-// controller sees them, against the simulator's truth.
+// The `noisy` sensing plugin (plugins/sensing/noisy.cpp): noise, delay and
+// packet loss as the controller sees them, against the simulator's truth; the
+// `sensing:` section without `type:`; doors_noisy's counters and bytes across
+// thread counts; and a robot's node running the model as the simulator does.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "gibbsflock/run.hpp"
+#include "gibbsflock/sensing_model.hpp"
 #include "gibbsflock/simulator.hpp"
+#include "support/nodes_in_process.hpp"
 #include "support/plugin_test.hpp"
 
 using namespace gibbsflock;
@@ -38,7 +43,7 @@ LoadedScene load(const std::string& text, SceneOptions o = {}) {
 }
 }  // namespace
 
-TEST(Sensing, ZeroSettingsAreExactAndChangeNothing) {
+TEST(Noisy, ZeroSettingsAreExactAndChangeNothing) {
   const LoadedScene s = load(scene("{position_noise: 0, velocity_noise: 0, delay: 0, packet_loss: 0}"));
   Simulation sim(s, gibbsflock::testing::registry(), 1);
   EXPECT_TRUE(sim.sensing().exact());
@@ -54,7 +59,7 @@ TEST(Sensing, ZeroSettingsAreExactAndChangeNothing) {
   }
 }
 
-TEST(Sensing, PositionAndVelocityNoiseHaveTheDeclaredSigma) {
+TEST(Noisy, PositionAndVelocityNoiseHaveTheDeclaredSigma) {
   const double sp = 0.04, sv = 0.02;
   const LoadedScene s = load(scene("{position_noise: 0.04, velocity_noise: 0.02}"));
   Simulation sim(s, gibbsflock::testing::registry(), 1);
@@ -94,7 +99,7 @@ TEST(Sensing, PositionAndVelocityNoiseHaveTheDeclaredSigma) {
   EXPECT_NEAR(std::sqrt(sum_obs2 / n_obs), sp, 0.15 * sp);  // nearest-match biases this slightly low
 }
 
-TEST(Sensing, DelayShowsTheStateOfDelayStepsAgo) {
+TEST(Noisy, DelayShowsTheStateOfDelayStepsAgo) {
   const LoadedScene s = load(scene("{delay: 0.1}"));
   Simulation sim(s, gibbsflock::testing::registry(), 1);
   std::vector<std::vector<RobotState>> past;
@@ -116,7 +121,7 @@ TEST(Sensing, DelayShowsTheStateOfDelayStepsAgo) {
   EXPECT_EQ(sim.sensing_stats().lost, 0);
 }
 
-TEST(Sensing, ExtrapolationMovesAHeardStateByItsAge) {
+TEST(Noisy, ExtrapolationMovesAHeardStateByItsAge) {
   const LoadedScene s = load(scene("{delay: 0.1, extrapolate: true}"));
   Simulation sim(s, gibbsflock::testing::registry(), 1);
   std::vector<std::vector<RobotState>> past;
@@ -138,7 +143,7 @@ TEST(Sensing, ExtrapolationMovesAHeardStateByItsAge) {
   EXPECT_GT(checked, 100);  // the robots were moving, so the check had something to see
 }
 
-TEST(Sensing, LostPacketsReuseTheLastStateWithItsAge) {
+TEST(Noisy, LostPacketsReuseTheLastStateWithItsAge) {
   const LoadedScene s = load(scene("{packet_loss: 0.3, max_age: 0.5}"));
   Simulation sim(s, gibbsflock::testing::registry(), 1);
   // What each robot last heard of each other robot: (step, state).
@@ -174,7 +179,7 @@ TEST(Sensing, LostPacketsReuseTheLastStateWithItsAge) {
   EXPECT_LE(st.max_age, 0.5 + 1e-9);
 }
 
-TEST(Sensing, NoisyRunsAreIdenticalAcrossThreadsAndDifferAcrossSeeds) {
+TEST(Noisy, NoisyRunsAreIdenticalAcrossThreadsAndDifferAcrossSeeds) {
   const std::string text = scene("{position_noise: 0.02, velocity_noise: 0.01, delay: 0.05, packet_loss: 0.1}", 16);
   auto run = [&](int threads, int seed, const std::string& tag) {
     SceneOptions o;
@@ -193,7 +198,7 @@ TEST(Sensing, NoisyRunsAreIdenticalAcrossThreadsAndDifferAcrossSeeds) {
   EXPECT_NE(one, other);
 }
 
-TEST(Sensing, MetricsReportTheSettingsAndCounters) {
+TEST(Noisy, MetricsReportTheSettingsAndCounters) {
   const LoadedScene s = load(scene("{position_noise: 0.01, delay: 0.05, packet_loss: 0.2}"));
   Simulation sim(s, gibbsflock::testing::registry(), 1);
   for (int k = 0; k < 100; ++k) sim.step();
@@ -208,7 +213,7 @@ TEST(Sensing, MetricsReportTheSettingsAndCounters) {
   EXPECT_EQ(sim2.metrics_json(1.0).find("\"sensing\": {"), std::string::npos);
 }
 
-TEST(Sensing, DelayOffTheStepGridIsAnError) {
+TEST(Noisy, DelayOffTheStepGridIsAnError) {
   try {
     load(scene("{delay: 0.07}"));
     FAIL() << "no error";
@@ -221,7 +226,7 @@ TEST(Sensing, DelayOffTheStepGridIsAnError) {
   EXPECT_THROW(load(scene("{position_noise: -0.1}")), ConfigError);
 }
 
-TEST(Sensing, NoiseDegradesTheControllerGracefully) {
+TEST(Noisy, NoiseDegradesTheControllerGracefully) {
   // The GRF controller with mild noise: still no collision on this crossing,
   // but a different trajectory (the noise reaches the controller).
   SceneOptions o;
@@ -238,4 +243,160 @@ TEST(Sensing, NoiseDegradesTheControllerGracefully) {
   const std::string ja = a.metrics_json(1.0), jb = b.metrics_json(1.0);
   EXPECT_NE(a.states()[0].p, b.states()[0].p);
   EXPECT_NE(jb.find("\"collision_events\": 0"), std::string::npos) << jb;
+}
+
+namespace {
+// metrics.json without its wall-clock figures (what scripts/identity.py compares).
+nlohmann::json deterministic(nlohmann::json m) {
+  m.erase("timing");
+  m.erase("transport");
+  if (m.contains("groups"))
+    for (auto& [name, g] : m["groups"].items()) g.erase("reference_build_seconds");
+  return m;
+}
+
+struct RunFiles {
+  std::string trajectory;
+  nlohmann::json metrics;
+};
+
+RunFiles run_doors_noisy(int threads, const std::vector<std::string>& sets, const std::string& tag) {
+  SceneOptions o;
+  for (const auto& s : sets) o.overrides.push_back(parse_override(s));
+  const LoadedScene s = load_scene(kScenes + "/doors_noisy.yaml", o, gibbsflock::testing::registry());
+  RunOptions opts;
+  opts.out_dir = gibbsflock::testing::temp_dir(tag);
+  opts.threads = threads;
+  run_scene(s, gibbsflock::testing::registry(), opts);
+  return {gibbsflock::testing::read_file(opts.out_dir + "/trajectory.csv"),
+          deterministic(nlohmann::json::parse(gibbsflock::testing::read_file(opts.out_dir + "/metrics.json")))};
+}
+}  // namespace
+
+TEST(Noisy, DeclaresTheOptionsOfTheSensingSection) {
+  const PluginInfo* info = gibbsflock::testing::registry().find("sensing", "noisy");
+  ASSERT_NE(info, nullptr);
+  std::vector<std::string> names;
+  for (const ParamSpec& p : info->parameters) names.push_back(p.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"position_noise", "velocity_noise", "delay", "packet_loss", "max_age",
+                                             "obstacle_noise", "extrapolate"}));
+  // Every default is exact: a bare `type: noisy` is the paper's setting.
+  auto model = gibbsflock::testing::make<SensingModel>("{type: noisy}");
+  EXPECT_TRUE(model->exact());
+  EXPECT_FALSE(gibbsflock::testing::make<SensingModel>("{type: noisy, packet_loss: 0.1}")->exact());
+  EXPECT_FALSE(gibbsflock::testing::make<SensingModel>("{type: noisy, delay: 0.05}")->exact());
+  EXPECT_TRUE(gibbsflock::testing::make<SensingModel>("{type: noisy, max_age: 2, extrapolate: true}")->exact());
+}
+
+TEST(Noisy, ASectionWithoutTypeIsTheNoisyModelWithItsOptions) {
+  const std::string opts = "position_noise: 0.02, velocity_noise: 0.01, delay: 0.05, packet_loss: 0.1";
+  const LoadedScene typeless = load(scene("{" + opts + "}", 4));
+  const LoadedScene named = load(scene("{type: noisy, " + opts + "}", 4));
+  EXPECT_EQ(typeless.params.get_plugin("sensing").type, "noisy");
+  EXPECT_EQ(typeless.params.get_section("sensing").get_double("packet_loss"), 0.1);  // the old section reader still works
+  const std::string config = effective_config_yaml(typeless);
+  EXPECT_NE(config.find("type: noisy"), std::string::npos) << config;
+  EXPECT_NE(config.find("max_age: 0.5"), std::string::npos) << config;  // every default written out, as before
+  Simulation a(typeless, gibbsflock::testing::registry(), 1), b(named, gibbsflock::testing::registry(), 1);
+  for (int k = 0; k < 100; ++k) {
+    a.step();
+    b.step();
+  }
+  EXPECT_EQ(a.states()[0].p, b.states()[0].p);
+  EXPECT_EQ(a.sensing_stats().lost, b.sensing_stats().lost);
+  EXPECT_FALSE(a.sensing_model().exact());
+  // `sensing:` with nothing under it: the noisy model at its defaults, i.e. exact.
+  EXPECT_TRUE(Simulation(load(scene("")), gibbsflock::testing::registry(), 1).sensing_model().exact());
+}
+
+TEST(Noisy, UnknownOrMisplacedKeysAreErrors) {
+  for (const std::string& bad : {"{position_nosie: 0.01}", "{type: noisy, position_nosie: 0.01}"}) {
+    try {
+      load(scene(bad));
+      FAIL() << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.path(), "sensing.position_nosie") << e.what();
+      EXPECT_NE(std::string(e.what()).find("did you mean 'position_noise'"), std::string::npos) << e.what();
+    }
+  }
+  // A noise option under another model is not silently dropped.
+  EXPECT_THROW(load(scene("{type: exact, position_noise: 0.01}")), ConfigError);
+  try {
+    load(scene("{type: noisey}"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'noisy'"), std::string::npos) << e.what();
+  }
+  // The model's own checks are errors of loading the scene, at their key.
+  try {
+    load(scene("{delay: 0.2, packet_loss: 0.1, max_age: 0.1}"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "sensing.max_age") << e.what();
+  }
+}
+
+TEST(Noisy, DoorsNoisyCountersAndBytesAreTheSameWithOneAndTwoThreads) {
+  // The counters of main 572a223 (before sensing became a plugin), seed 1: the
+  // same seeded counter-based streams give the same run.
+  const RunFiles one = run_doors_noisy(1, {}, "doors_noisy_t1"), two = run_doors_noisy(2, {}, "doors_noisy_t2");
+  ASSERT_FALSE(one.trajectory.empty());
+  EXPECT_EQ(one.trajectory, two.trajectory);
+  EXPECT_EQ(one.metrics, two.metrics);
+  const auto& st = one.metrics["sensing"];
+  EXPECT_EQ(st["states_heard"].get<int64_t>(), 29862);
+  EXPECT_EQ(st["states_lost"].get<int64_t>(), 1572);
+  EXPECT_EQ(st["states_held"].get<int64_t>(), 1568);
+  EXPECT_EQ(st["states_dropped"].get<int64_t>(), 4);
+  EXPECT_EQ(st["max_age_seen"].get<double>(), 0.2);
+  EXPECT_NEAR(st["loss_rate"].get<double>(), 0.05, 0.005);
+  EXPECT_EQ(st["position_noise"].get<double>(), 0.01);
+  EXPECT_EQ(st["delay"].get<double>(), 0.05);
+  EXPECT_EQ(one.metrics["collision_events"].get<int64_t>(), 0);
+  // 16 robots: above the parallel threshold, so two threads really perceive in parallel.
+  const std::vector<std::string> sixteen = {"groups.*.count=8"};
+  const RunFiles a = run_doors_noisy(1, sixteen, "doors_noisy16_t1"), b = run_doors_noisy(2, sixteen, "doors_noisy16_t2");
+  ASSERT_GE(16, Simulation::parallel_threshold());
+  EXPECT_EQ(a.trajectory, b.trajectory);
+  EXPECT_EQ(a.metrics, b.metrics);
+  EXPECT_EQ(a.metrics["sensing"]["states_heard"].get<int64_t>(), 87902);
+  EXPECT_EQ(a.metrics["sensing"]["states_lost"].get<int64_t>(), 4546);
+  EXPECT_EQ(a.metrics["sensing"]["states_held"].get<int64_t>(), 4530);
+  EXPECT_EQ(a.metrics["sensing"]["states_dropped"].get<int64_t>(), 16);
+}
+
+TEST(Noisy, RobotNodesRunTheModelAndGiveTheInProcessCommands) {
+  // Every robot through its own RobotNode (its own model object, serving its
+  // group) against the in-process step, step by step over all of doors_noisy.
+  // Also 8 robots per group with 30 % loss: neighbourhoods change and held
+  // states matter, so a node must keep the views of its whole group.
+  for (const std::vector<std::string>& sets :
+       {std::vector<std::string>{}, std::vector<std::string>{"sensing.extrapolate=true", "sensing.delay=0.1"},
+        std::vector<std::string>{"groups.*.count=8", "sensing.packet_loss=0.3", "time.duration=40"}}) {
+    SceneOptions o;
+    for (const auto& s : sets) o.overrides.push_back(parse_override(s));
+    const LoadedScene s = load_scene(kScenes + "/doors_noisy.yaml", o, gibbsflock::testing::registry());
+    Simulation in_process(s, gibbsflock::testing::registry(), 1);
+    gibbsflock::testing::NodesInProcess nodes(s, gibbsflock::testing::registry(), in_process.robot_count());
+    Simulation distributed(s, gibbsflock::testing::registry(), SimulationOptions{1, &nodes});
+    while (in_process.step_index() < in_process.total_steps()) {
+      const int64_t k = in_process.step_index();
+      in_process.step();
+      distributed.step();
+      ASSERT_EQ(in_process.u_cmd(), distributed.u_cmd()) << "step " << k;
+      for (size_t i = 0; i < in_process.states().size(); ++i) {
+        ASSERT_EQ(in_process.states()[i].p, distributed.states()[i].p) << "step " << k << ", robot " << i;
+        ASSERT_EQ(in_process.states()[i].v, distributed.states()[i].v) << "step " << k << ", robot " << i;
+        ASSERT_EQ(in_process.reports()[i].candidates, distributed.reports()[i].candidates);
+      }
+    }
+    // Each node heard for its own robot exactly what the simulator's model heard for it.
+    const SensingStats a = in_process.sensing_stats(), b = nodes.sensing_stats();
+    EXPECT_GT(a.lost, 0);
+    EXPECT_EQ(a.heard, b.heard);
+    EXPECT_EQ(a.lost, b.lost);
+    EXPECT_EQ(a.held, b.held);
+    EXPECT_EQ(a.dropped, b.dropped);
+    EXPECT_EQ(a.sum_age, b.sum_age);
+  }
 }
