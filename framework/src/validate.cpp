@@ -214,6 +214,7 @@ Params validate_section(const ConfigNode& node, const std::vector<ParamSpec>& sp
       const std::string hint = nearest_name(key, names);
       std::string msg = "unknown key '" + key + "'";
       if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
+      else if (names.empty()) msg += "; this entry takes no parameters";
       else {
         msg += "; valid keys: ";
         for (size_t j = 0; j < names.size(); ++j) msg += (j ? ", " : "") + names[j];

@@ -44,7 +44,13 @@ TEST(Exact, DeclaresNothingAndIsExact) {
   ASSERT_NE(info, nullptr);
   EXPECT_TRUE(info->parameters.empty());
   EXPECT_TRUE(gibbsflock::testing::make<SensingModel>("{type: exact}")->exact());
-  EXPECT_THROW(gibbsflock::testing::make<SensingModel>("{type: exact, delay: 0.05}"), ConfigError);
+  try {
+    gibbsflock::testing::make<SensingModel>("{type: exact, delay: 0.05}");
+    FAIL() << "a noise option under exact was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown key 'delay'; this entry takes no parameters"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Exact, ItsViewIsTheTruth) {

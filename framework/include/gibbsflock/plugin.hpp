@@ -115,7 +115,7 @@ struct SceneInfo {
   int group_index = -1;
   int group_count = 0;
   // Sizes a controller can allocate its buffers for at configure time (set for
-  // controllers): robots in the scene, and the most beta-points one robot of
+  // controllers; a sensing model gets robot_count and threads): robots in the scene, and the most beta-points one robot of
   // this group can perceive in a step (one per static shape, every moving
   // obstacle, every robot of the other groups).
   int robot_count = 0;
