@@ -229,6 +229,9 @@ const std::vector<std::vector<double>>& Params::get_points(const std::string& na
   return typed(*this, name, {ParamType::Points}).points;
 }
 const Params& Params::get_section(const std::string& name) const {
+  // A nested plugin entry reads as the section of its parameters (the scene's
+  // `sensing:` was a host section before it named a sensing plugin).
+  if (const Value* v = find(name); v && v->type == ParamType::Plugin && !v->plugins.empty()) return v->plugins[0].params;
   return typed(*this, name, {ParamType::Section}).records.at(0);
 }
 const std::vector<Params>& Params::get_records(const std::string& name) const {

@@ -21,7 +21,7 @@
 // Bumped on any change to an interface header, a struct that crosses the
 // boundary or the manifest layout. Exact match required.
 // What each version changed: docs/plugins.md, "ABI versions".
-#define GIBBSFLOCK_PLUGIN_ABI_VERSION 6u
+#define GIBBSFLOCK_PLUGIN_ABI_VERSION 7u
 
 #define GIBBSFLOCK_STR2(x) #x
 #define GIBBSFLOCK_STR(x) GIBBSFLOCK_STR2(x)
@@ -115,7 +115,7 @@ struct SceneInfo {
   int group_index = -1;
   int group_count = 0;
   // Sizes a controller can allocate its buffers for at configure time (set for
-  // controllers): robots in the scene, and the most beta-points one robot of
+  // controllers; a sensing model gets robot_count and threads): robots in the scene, and the most beta-points one robot of
   // this group can perceive in a step (one per static shape, every moving
   // obstacle, every robot of the other groups).
   int robot_count = 0;
@@ -150,7 +150,7 @@ class BuildContext {
 
 // ---- manifest (crosses the dlopen boundary) ----
 struct FactoryEntry {
-  const char* kind;      // "energy" | "sampler" | "obstacle" | "controller" | "reference"
+  const char* kind;      // "energy" | "sampler" | "obstacle" | "controller" | "reference" | "sensing"
   const char* type;      // the name written as `type:` in YAML
   const char* summary;   // one line, for `gibbsflock plugins`
   std::vector<ParamSpec> (*parameters)();
