@@ -13,6 +13,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -128,8 +129,7 @@ namespace {
 // One `gibbsflock tune`: its steps are the sections of the run, in order.
 class TuneRun {
  public:
-  TuneRun(const TuneOptions& opt, Registry& registry)
-      : opt_(opt), registry_(registry), t_start_(std::chrono::steady_clock::now()) {}
+  TuneRun(const TuneOptions& opt, Registry& registry);
   int run() {
     read_inputs();
     load_scene_inputs();
@@ -168,7 +168,9 @@ class TuneRun {
   std::vector<uint64_t> seeds_, holdout_;
   std::string controller_, scene_name_, base_name_, tuned_name_;
   EvaluationSetup setup_;
-  LoadedScene scene_;
+  // Optional, not default-constructed: clang-14 with libstdc++ cannot default-construct the
+  // recursive Params/Value types at this point of instantiation.
+  std::optional<LoadedScene> scene_;
   json settings_, doc_;
   fs::path out_, json_path_;
   std::vector<PointDetail> recorded_;
@@ -185,6 +187,9 @@ class TuneRun {
   int last_sim_ = 0, last_hits_ = 0, saved_at_ = 0;
   double last_best_ = INFINITY;
 };
+
+TuneRun::TuneRun(const TuneOptions& opt, Registry& registry)
+    : opt_(opt), registry_(registry), t_start_(std::chrono::steady_clock::now()) {}
 
 // --- inputs ---------------------------------------------------------------------------
 void TuneRun::read_inputs() {
@@ -220,12 +225,12 @@ void TuneRun::load_scene_inputs() {
   setup_.scene_file = opt_.scene;
   setup_.base.controller = controller_;
   for (const auto& s : opt_.sets) setup_.base.overrides.push_back(parse_override(s));
-  scene_ = load_scene(opt_.scene, setup_.base, registry_);
-  setup_.space = resolve_space(space_spec_, scene_, registry_);
+  scene_.emplace(load_scene(opt_.scene, setup_.base, registry_));
+  setup_.space = resolve_space(space_spec_, *scene_, registry_);
   setup_.objective = objective_;
-  setup_.facts = scene_facts(scene_);
-  scene_name_ = scene_.params.get_string("name");
-  base_name_ = preset_base(opt_, controller_, scene_);
+  setup_.facts = scene_facts(*scene_);
+  scene_name_ = scene_->params.get_string("name");
+  base_name_ = preset_base(opt_, controller_, *scene_);
   tuned_name_ = base_name_ + "_tuned";
   // The start point's overrides must give a valid scene (checks the paths the way --set applies them).
   {
@@ -238,7 +243,7 @@ void TuneRun::load_scene_inputs() {
 
 json TuneRun::settings_json() const {
   std::vector<std::string> digest_files{opt_.scene};
-  for (const auto& p : scene_.presets_used) digest_files.push_back(p);
+  for (const auto& p : scene_->presets_used) digest_files.push_back(p);
   json settings;
   settings["scene"] = opt_.scene;
   settings["scene_digest"] = digest(digest_files);
@@ -473,7 +478,7 @@ void TuneRun::evaluate() {
 
 // --- the tuned preset (tuned_preset.cpp) ---------------------------------------------------
 void TuneRun::write_presets() {
-  TunedPresetInput in{opt_, registry_, setup_, scene_, controller_, base_name_, tuned_name_, scene_name_, seeds_, best_u_};
+  TunedPresetInput in{opt_, registry_, setup_, *scene_, controller_, base_name_, tuned_name_, scene_name_, seeds_, best_u_};
   write_tuned_presets(in, doc_["preset"]);
 }
 
