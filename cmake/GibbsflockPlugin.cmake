@@ -1,11 +1,12 @@
 # gibbsflock_add_plugin(NAME src.cpp [LIBS ...]): one plugin, one shared module,
 # hidden visibility so that only the manifest symbol is exported. Every plugin
-# links the host (interfaces) and the plugin SDK (shapes, mean field).
+# links the plugin API (interfaces, Params; libgibbsflock_plugin_api.so) and the
+# plugin SDK (shapes, mean field; static), never the host library.
 function(gibbsflock_add_plugin name)
   cmake_parse_arguments(ARG "" "OUTPUT_DIR" "LIBS" ${ARGN})
   set(target gibbsflock_${name})
   add_library(${target} MODULE ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${target} PRIVATE gibbsflock::gibbsflock gibbsflock::sdk ${ARG_LIBS})
+  target_link_libraries(${target} PRIVATE gibbsflock::plugin_api gibbsflock::sdk ${ARG_LIBS})
   if(NOT ARG_OUTPUT_DIR)
     set(ARG_OUTPUT_DIR ${GIBBSFLOCK_PLUGIN_BUILD_DIR})
   endif()

@@ -1,8 +1,10 @@
-# The host library: plugin registry, configuration, scene, world, simulator,
-# metrics and recorder. Plugins link against it for the interfaces' key functions.
+# The plugin API (interfaces, Params, plant; what plugins link): plugin_api/.
+add_subdirectory(plugin_api)
+
+# The host library: plugin registry, configuration (YAML), scene, world (FCL),
+# perception, simulator, runs, batches, metrics and recorder. Plugins do not
+# link it: they link gibbsflock::plugin_api, which the host links publicly.
 add_library(gibbsflock SHARED
-  src/plugin_base.cpp
-  src/params.cpp
   src/config_tree.cpp
   src/validate.cpp
   src/registry.cpp
@@ -23,11 +25,13 @@ add_library(gibbsflock SHARED
   src/worker_pool.cpp
 )
 add_library(gibbsflock::gibbsflock ALIAS gibbsflock)
+add_library(gibbsflock::host ALIAS gibbsflock)
 target_include_directories(gibbsflock PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(gibbsflock PUBLIC Eigen3::Eigen fcl Threads::Threads
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# FCL and yaml-cpp are private: no installed header names them.
+target_link_libraries(gibbsflock PUBLIC gibbsflock::plugin_api Eigen3::Eigen Threads::Threads
+  PRIVATE fcl yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(gibbsflock PRIVATE
   GIBBSFLOCK_BUILD_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
   GIBBSFLOCK_INSTALL_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_INSTALL_DIR}"

@@ -28,4 +28,5 @@ target_include_directories(gibbsflock_ompl_libs SYSTEM INTERFACE ${gibbsflock_om
 target_link_libraries(gibbsflock_ompl_libs INTERFACE ${gibbsflock_ompl_libraries})
 add_library(gibbsflock::ompl_libs ALIAS gibbsflock_ompl_libs)
 
-gibbsflock_add_plugin(ompl ompl_reference.cpp LIBS gibbsflock::ompl_libs)
+# fcl: its free-space check collides with the shapes' primitives (gibbsflock/fcl_shapes.hpp).
+gibbsflock_add_plugin(ompl ompl_reference.cpp LIBS gibbsflock::ompl_libs fcl)

@@ -69,6 +69,7 @@
 #include <utility>
 #include <vector>
 
+#include "gibbsflock/fcl_shapes.hpp"
 #include "gibbsflock/geometry.hpp"
 #include "gibbsflock/obstacle.hpp"
 #include "gibbsflock/reference.hpp"
@@ -192,7 +193,8 @@ class FreeSpace {
     objects_.reserve(world.shapes().size());
     std::vector<fcl::CollisionObjectd*> raw;
     for (const auto& s : world.shapes()) {
-      objects_.push_back(std::make_unique<fcl::CollisionObjectd>(s->geometry(), s->pose()));
+      const CollisionShape c = s->collision_shape();
+      objects_.push_back(std::make_unique<fcl::CollisionObjectd>(fcl_geometry(c), fcl_transform(c)));
       objects_.back()->computeAABB();
       raw.push_back(objects_.back().get());
     }

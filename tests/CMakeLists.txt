@@ -3,7 +3,8 @@
 include(GoogleTest)
 add_library(gibbsflock_test_support STATIC support/plugin_test.cpp)
 target_include_directories(gibbsflock_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gibbsflock_test_support PUBLIC gibbsflock gibbsflock::sdk GTest::gtest yaml-cpp)
+# fcl: the geometry tests cross-check the SDK's shapes against FCL (gibbsflock/fcl_shapes.hpp).
+target_link_libraries(gibbsflock_test_support PUBLIC gibbsflock gibbsflock::sdk GTest::gtest yaml-cpp fcl)
 target_compile_definitions(gibbsflock_test_support PUBLIC
   GIBBSFLOCK_TEST_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
   GIBBSFLOCK_TEST_EXTRA_PLUGIN_DIR="${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins"
@@ -53,6 +54,21 @@ endif()
 add_test(NAME out_of_tree_plugin
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/out_of_tree.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
+
+# Layering: the plugin API's headers compile with only its and Eigen's include
+# folders and open no FCL, yaml-cpp, host or SDK header; plugins link the plugin
+# API and not the host.
+add_test(NAME plugin_api_headers
+  COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER}
+          -DHEADERS=${PROJECT_SOURCE_DIR}/framework/plugin_api/include
+          "-DINCLUDES=${PROJECT_SOURCE_DIR}/framework/plugin_api/include|$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>"
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/plugin_api_headers
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/host/plugin_api_headers.cmake)
+find_program(GIBBSFLOCK_READELF NAMES readelf ${CMAKE_READELF})
+add_test(NAME plugin_links
+  COMMAND ${CMAKE_COMMAND} -DREADELF=${GIBBSFLOCK_READELF}
+          "-DDIRS=${GIBBSFLOCK_PLUGIN_BUILD_DIR}|${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/host/plugin_links.cmake)
 
 # The figure script on a short run, a comparison and a sweep.
 add_test(NAME figures COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/test_figures.sh $<TARGET_FILE:gibbsflock_cli> ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,6 @@
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision_object.h>
 
@@ -21,6 +23,23 @@ struct Visit {
   void* self;
 };
 
+// The FCL object of a shape's collision primitive: FCL stays inside the host
+// (the plugin API names no FCL type). The SDK's gibbsflock/fcl_shapes.hpp
+// builds the same objects for plugins.
+std::unique_ptr<fcl::CollisionObjectd> fcl_object(const CollisionShape& c) {
+  std::shared_ptr<fcl::CollisionGeometryd> g;
+  switch (c.kind) {
+    case CollisionShape::Kind::Box: g = std::make_shared<fcl::Boxd>(c.size.x(), c.size.y(), c.size.z()); break;
+    case CollisionShape::Kind::Cylinder: g = std::make_shared<fcl::Cylinderd>(c.radius, c.length); break;
+    case CollisionShape::Kind::Sphere: g = std::make_shared<fcl::Sphered>(c.radius); break;
+    default: throw std::invalid_argument("StaticWorld: unknown collision shape kind");
+  }
+  fcl::Transform3d tf = fcl::Transform3d::Identity();
+  tf.linear() = c.rotation;
+  tf.translation() = c.translation;
+  return std::make_unique<fcl::CollisionObjectd>(g, tf);
+}
+
 bool visit_candidate(fcl::CollisionObjectd* tree_object, fcl::CollisionObjectd* query, void* cdata) {
   (void)query;
   auto* v = static_cast<Visit*>(cdata);
@@ -42,7 +61,7 @@ StaticWorld::StaticWorld(std::vector<std::shared_ptr<const StaticShape>> shapes,
   raw.reserve(shapes_.size());
   for (size_t k = 0; k < shapes_.size(); ++k) {
     if (!shapes_[k]) throw std::invalid_argument("StaticWorld: null shape");
-    auto obj = std::make_unique<fcl::CollisionObjectd>(shapes_[k]->geometry(), shapes_[k]->pose());
+    auto obj = fcl_object(shapes_[k]->collision_shape());
     obj->computeAABB();  // the constructor does it too; explicit, as setTransform would not
     obj->setUserData(reinterpret_cast<void*>(static_cast<intptr_t>(k)));
     raw.push_back(obj.get());

@@ -2,6 +2,8 @@
 // the bypass direction u_gob (frame, gating, head-on), batching.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>  // cross(): no longer reached through FCL
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "gibbsflock/fcl_shapes.hpp"
 #include "gibbsflock/geometry.hpp"
 
 namespace gibbsflock {
@@ -91,10 +92,12 @@ TEST(BoxShape, RotatedByYaw) {
 
 TEST(BoxShape, FclGeometryAndPose) {
   const BoxShape box(Vec3(1, 2, 3), Vec3(0.1, 2, 2.5), 0.3);
-  auto g = std::dynamic_pointer_cast<fcl::Boxd>(box.geometry());
+  const CollisionShape c = box.collision_shape();
+  EXPECT_EQ(c.kind, CollisionShape::Kind::Box);
+  auto g = std::dynamic_pointer_cast<fcl::Boxd>(fcl_geometry(c));
   ASSERT_TRUE(g);
   expect_vec(g->side, Vec3(0.1, 2, 2.5));
-  const fcl::Transform3d tf = box.pose();
+  const fcl::Transform3d tf = fcl_transform(c);
   expect_vec(tf.translation(), Vec3(1, 2, 3));
   EXPECT_NEAR((tf.linear() - Eigen::AngleAxisd(0.3, Vec3::UnitZ()).toRotationMatrix()).norm(), 0.0, 1e-15);
   EXPECT_THROW(BoxShape(Vec3::Zero(), Vec3(1, 0, 1)), std::invalid_argument);
@@ -139,14 +142,16 @@ TEST(CylinderShape, InsideAndOnTheSurface) {
 
 TEST(CylinderShape, FclGeometryAndPose) {
   const CylinderShape cyl(Eigen::Vector2d(8, 1.2), 0.15, 0.5, 3.0);
-  auto g = std::dynamic_pointer_cast<fcl::Cylinderd>(cyl.geometry());
+  const CollisionShape c = cyl.collision_shape();
+  EXPECT_EQ(c.kind, CollisionShape::Kind::Cylinder);
+  auto g = std::dynamic_pointer_cast<fcl::Cylinderd>(fcl_geometry(c));
   ASSERT_TRUE(g);
   EXPECT_DOUBLE_EQ(g->radius, 0.15);
   EXPECT_DOUBLE_EQ(g->lz, 2.5);
-  expect_vec(cyl.pose().translation(), Vec3(8, 1.2, 1.75));
-  EXPECT_NEAR((cyl.pose().linear() - Eigen::Matrix3d::Identity()).norm(), 0.0, 0.0);
+  expect_vec(fcl_transform(c).translation(), Vec3(8, 1.2, 1.75));
+  EXPECT_NEAR((fcl_transform(c).linear() - Eigen::Matrix3d::Identity()).norm(), 0.0, 0.0);
   // The world AABB that FCL computes from geometry + pose is the cylinder's.
-  fcl::CollisionObjectd obj(cyl.geometry(), cyl.pose());
+  fcl::CollisionObjectd obj(fcl_geometry(c), fcl_transform(c));
   obj.computeAABB();
   expect_vec(obj.getAABB().min_, Vec3(7.85, 1.05, 0.5), 1e-12);
   expect_vec(obj.getAABB().max_, Vec3(8.15, 1.35, 3.0), 1e-12);
@@ -162,7 +167,7 @@ struct FclResult {
   Vec3 on_shape;
 };
 FclResult fcl_sphere_distance(const StaticShape& shape, const Vec3& p, double r) {
-  fcl::CollisionObjectd a(shape.geometry(), shape.pose());
+  fcl::CollisionObjectd a(fcl_geometry(shape.collision_shape()), fcl_transform(shape.collision_shape()));
   fcl::CollisionObjectd b(std::make_shared<fcl::Sphered>(r), fcl::Transform3d(Eigen::Translation3d(p)));
   fcl::DistanceRequestd req(true);
   fcl::DistanceResultd res;

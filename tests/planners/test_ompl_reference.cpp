@@ -5,6 +5,8 @@
 // total length equal to the path length.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>  // cross(): no longer reached through FCL
+
 #include <cmath>
 #include <cstring>
 #include <fstream>

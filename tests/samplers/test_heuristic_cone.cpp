@@ -5,6 +5,8 @@
 // to the uniform set at u_g = 0, include_zero, bounds, no allocation.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>  // cross(): no longer reached through FCL
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>

@@ -1,7 +1,6 @@
 #include "gibbsflock/geometry.hpp"
 
-#include <fcl/geometry/shape/box.h>
-#include <fcl/geometry/shape/cylinder.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <charconv>
@@ -21,7 +20,6 @@ BoxShape::BoxShape(const Vec3& center, const Vec3& size, double yaw)
   if (!finite(center) || !finite(size) || !std::isfinite(yaw))
     throw std::invalid_argument("BoxShape: non-finite center, size or yaw");
   if (!(size.minCoeff() > 0.0)) throw std::invalid_argument("BoxShape: every size must be > 0");
-  geometry_ = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
 }
 
 Vec3 BoxShape::to_local(const Vec3& p) const {
@@ -61,13 +59,13 @@ bool BoxShape::contains(const Vec3& p) const {
   return std::abs(q.x()) <= half_.x() && std::abs(q.y()) <= half_.y() && std::abs(q.z()) <= half_.z();
 }
 
-std::shared_ptr<fcl::CollisionGeometryd> BoxShape::geometry() const { return geometry_; }
-
-fcl::Transform3d BoxShape::pose() const {
-  fcl::Transform3d tf = fcl::Transform3d::Identity();
-  tf.linear() = Eigen::AngleAxisd(yaw_, Vec3::UnitZ()).toRotationMatrix();
-  tf.translation() = center_;
-  return tf;
+CollisionShape BoxShape::collision_shape() const {
+  CollisionShape c;
+  c.kind = CollisionShape::Kind::Box;
+  c.size = size_;
+  c.rotation = Eigen::AngleAxisd(yaw_, Vec3::UnitZ()).toRotationMatrix();
+  c.translation = center_;
+  return c;
 }
 
 std::string BoxShape::describe() const {
@@ -83,7 +81,6 @@ CylinderShape::CylinderShape(const Eigen::Vector2d& center_xy, double radius, do
     throw std::invalid_argument("CylinderShape: non-finite parameter");
   if (!(radius > 0.0)) throw std::invalid_argument("CylinderShape: radius must be > 0");
   if (!(z_max > z_min)) throw std::invalid_argument("CylinderShape: z_max must be > z_min");
-  geometry_ = std::make_shared<fcl::Cylinderd>(radius, z_max - z_min);
 }
 
 Vec3 CylinderShape::closest_point(const Vec3& p) const {
@@ -113,12 +110,13 @@ bool CylinderShape::contains(const Vec3& p) const {
   return (p.head<2>() - center_).norm() <= radius_ && p.z() >= z_min_ && p.z() <= z_max_;
 }
 
-std::shared_ptr<fcl::CollisionGeometryd> CylinderShape::geometry() const { return geometry_; }
-
-fcl::Transform3d CylinderShape::pose() const {
-  fcl::Transform3d tf = fcl::Transform3d::Identity();
-  tf.translation() = Vec3(center_.x(), center_.y(), 0.5 * (z_min_ + z_max_));
-  return tf;
+CollisionShape CylinderShape::collision_shape() const {
+  CollisionShape c;
+  c.kind = CollisionShape::Kind::Cylinder;
+  c.radius = radius_;
+  c.length = z_max_ - z_min_;
+  c.translation = Vec3(center_.x(), center_.y(), 0.5 * (z_min_ + z_max_));
+  return c;
 }
 
 std::string CylinderShape::describe() const {

@@ -3,7 +3,9 @@
 //
 // Closest points are computed analytically (FCL is used for broadphase
 // culling only: its narrowphase nearest points are unreliable in penetration,
-// fcl issues #275, #403 and #570 on GitHub, open for FCL 0.7).
+// fcl issues #275, #403 and #570 on GitHub, open for FCL 0.7). The shapes
+// describe themselves for collision checks as a CollisionShape; no FCL here
+// (gibbsflock/fcl_shapes.hpp makes FCL objects of them).
 //
 // Create shapes through the make_* functions. The SDK is linked statically, so
 // they run in the calling plugin and a shape's code lives in that plugin's
@@ -23,8 +25,8 @@ class BoxShape final : public StaticShape {
   BoxShape(const Vec3& center, const Vec3& size, double yaw = 0.0);
   Vec3 closest_point(const Vec3& p) const override;
   bool contains(const Vec3& p) const override;  // closed: the surface is inside
-  std::shared_ptr<fcl::CollisionGeometryd> geometry() const override;
-  fcl::Transform3d pose() const override;
+  // A box of extents size(), rotated by yaw about z, centred at center().
+  CollisionShape collision_shape() const override;
   // {"shape":"box","center":[x,y,z],"size":[sx,sy,sz],"yaw":yaw}
   std::string describe() const override;
 
@@ -37,7 +39,6 @@ class BoxShape final : public StaticShape {
   Vec3 to_world(const Vec3& q) const;
   Vec3 center_, size_, half_;
   double yaw_, cos_, sin_;
-  std::shared_ptr<fcl::CollisionGeometryd> geometry_;
 };
 
 // A vertical solid cylinder: axis through (center_xy, z), z in [z_min, z_max].
@@ -46,9 +47,8 @@ class CylinderShape final : public StaticShape {
   CylinderShape(const Eigen::Vector2d& center_xy, double radius, double z_min, double z_max);
   Vec3 closest_point(const Vec3& p) const override;
   bool contains(const Vec3& p) const override;
-  // FCL's cylinder axis is its local z, so the pose is a pure translation to the mid-height.
-  std::shared_ptr<fcl::CollisionGeometryd> geometry() const override;
-  fcl::Transform3d pose() const override;
+  // The primitive's axis is its local z, so the pose is a pure translation to the mid-height.
+  CollisionShape collision_shape() const override;
   // {"shape":"cylinder","center":[x,y],"radius":r,"z_min":a,"z_max":b}
   std::string describe() const override;
 
@@ -60,7 +60,6 @@ class CylinderShape final : public StaticShape {
  private:
   Eigen::Vector2d center_;
   double radius_, z_min_, z_max_;
-  std::shared_ptr<fcl::CollisionGeometryd> geometry_;
 };
 
 std::shared_ptr<const StaticShape> make_box(const Vec3& center, const Vec3& size, double yaw = 0.0);

@@ -1,8 +1,12 @@
 // Obstacle sources and the static world the host builds from them.
+//
+// No collision library appears here: a shape describes itself for collision
+// checks as a `CollisionShape` (a convex primitive and its pose), which the
+// host turns into FCL objects for its broadphase (framework/src/world.cpp) and
+// a plugin may turn into FCL objects with the SDK's gibbsflock/fcl_shapes.hpp.
 #pragma once
-#include <fcl/geometry/collision_geometry.h>
-#include <fcl/math/geometry.h>
-
+#include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -12,18 +16,34 @@
 
 namespace gibbsflock {
 
+// The convex primitive a static shape occupies, for collision checks: the
+// host's broadphase culls with its bounding box, planners may collide with it.
+// In the primitive's own frame it is centred at the origin (FCL's conventions):
+// a box of full extents `size`, a cylinder of `radius` whose axis is the local
+// z and of height `length`, or a sphere of `radius`. `rotation` and
+// `translation` place that frame in the world (x_world = rotation x + translation).
+struct CollisionShape {
+  enum class Kind : int32_t { Box, Cylinder, Sphere };
+  Kind kind = Kind::Box;
+  Vec3 size = Vec3::Zero();  // Box
+  double radius = 0.0;       // Cylinder, Sphere
+  double length = 0.0;       // Cylinder
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Vec3 translation = Vec3::Zero();
+};
+
 // One convex static piece (a box, a cylinder, a door-frame box). The host puts
-// its FCL geometry in a broadphase manager for culling and asks the shape for
-// the exact closest surface point (FCL's narrowphase points are unreliable in
-// penetration; see docs/architecture.md).
+// its collision shape in a broadphase manager for culling and asks the shape
+// for the exact closest surface point (FCL's narrowphase points are unreliable
+// in penetration; see docs/architecture.md).
 class StaticShape {
  public:
   virtual ~StaticShape();
   // Closest point on the surface; for a point inside, the nearest surface point.
   virtual Vec3 closest_point(const Vec3& p) const = 0;
   virtual bool contains(const Vec3& p) const = 0;
-  virtual std::shared_ptr<fcl::CollisionGeometryd> geometry() const = 0;
-  virtual fcl::Transform3d pose() const = 0;
+  // The primitive this shape is, or one enclosing it (the broadphase culls by its bounding box).
+  virtual CollisionShape collision_shape() const = 0;
   // JSON object describing the shape for figures, e.g. {"shape":"box",...}.
   virtual std::string describe() const = 0;
 };

@@ -21,7 +21,7 @@
 // Bumped on any change to an interface header, a struct that crosses the
 // boundary or the manifest layout. Exact match required.
 // What each version changed: docs/plugins.md, "ABI versions".
-#define GIBBSFLOCK_PLUGIN_ABI_VERSION 6u
+#define GIBBSFLOCK_PLUGIN_ABI_VERSION 7u
 
 #define GIBBSFLOCK_STR2(x) #x
 #define GIBBSFLOCK_STR(x) GIBBSFLOCK_STR2(x)
