@@ -20,6 +20,8 @@ class AltitudeBand : public Energy {
     c_ = p.get_double("center");
     h_ = p.get_double("half_width");
   }
+  // The heuristic term is -d psi / dz (the contract kit checks it).
+  bool heuristic_is_gradient() const override { return true; }
   void add_heuristic(const HeuristicInput& in, HeuristicSum& sum) const override {
     const double e = excess(in.self.state.p.z());
     sum.total.z() += -2.0 * k_ * e;  // -d/dz of k e^2

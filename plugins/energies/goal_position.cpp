@@ -23,6 +23,9 @@ class GoalPosition final : public Energy {
     k_rv_prime_ = p.get_double("k_rv_prime");
   }
 
+  // u_grp = -grad psi_rp; the damping -k'_rv (v - v_r) vanishes at v = v_r.
+  bool heuristic_is_gradient() const override { return true; }
+
   void add_heuristic(const HeuristicInput& in, HeuristicSum& sum) const override {
     const Vec3 pir = in.self.state.p - in.reference.p;
     const double d = pir.norm();

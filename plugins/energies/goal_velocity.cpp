@@ -15,6 +15,9 @@ class GoalVelocity final : public Energy {
 
   void configure(const Params& p, const BuildContext&) override { k_rv_ = p.get_double("k_rv"); }
 
+  // psi_rv does not depend on the position and the heuristic term is zero.
+  bool heuristic_is_gradient() const override { return true; }
+
   void add_heuristic(const HeuristicInput&, HeuristicSum&) const override {}
 
   void add_unary(const UnaryInput& in, const Eigen::Ref<const Eigen::Matrix3Xd>&,

@@ -49,6 +49,8 @@ class InterRobot final : public Energy {
   }
 
   bool is_pairwise() const override { return true; }
+  // u_gar = -grad psi_ar over the neighbours; the damping -k_av (v_i - v_j) vanishes at v_i = v_j.
+  bool heuristic_is_gradient() const override { return true; }
 
   void add_heuristic(const HeuristicInput& in, HeuristicSum& sum) const override {
     const Vec3& pi = in.self.state.p;

@@ -28,6 +28,9 @@ class ObstacleRepulsion final : public Energy {
     k_n_ = p.get_double("k_n");
   }
 
+  // u_gor = -grad psi_or (the same range rule in both).
+  bool heuristic_is_gradient() const override { return true; }
+
   void add_heuristic(const HeuristicInput& in, HeuristicSum& sum) const override {
     const double range = range_for(in.self.obstacles);
     const Vec3& pi = in.self.state.p;

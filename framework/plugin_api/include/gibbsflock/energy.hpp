@@ -51,6 +51,14 @@ class Energy : public Plugin {
     (void)in, (void)p, (void)v, (void)out;
   }
 
+  // A declaration the contract kit checks (docs/plugins.md): add_heuristic's
+  // total is minus the gradient, in the member's position, of this term's
+  // potential (add_unary at the member's own state plus add_pairwise against
+  // each neighbour), up to damping terms that vanish when every velocity
+  // (robot, reference, neighbours, obstacles) is the same. False, the default,
+  // claims nothing (e.g. a bypass term that is no gradient).
+  virtual bool heuristic_is_gradient() const { return false; }
+
   // Pairwise terms couple two clique members: out(m, n) += psi(a_m, b_n).
   virtual bool is_pairwise() const { return false; }
   virtual void add_pairwise(const Eigen::Ref<const Eigen::Matrix3Xd>& pa,
