@@ -44,6 +44,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 include(cmake/GibbsflockPlugin.cmake)
+include(cmake/GibbsflockContractTests.cmake)
 
 add_subdirectory(framework)
 
@@ -80,9 +81,17 @@ if(GIBBSFLOCK_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
+# The plugin contract kit (testing/) needs GoogleTest; it is built and installed whenever GoogleTest is found.
 if(GIBBSFLOCK_BUILD_TESTS)
   enable_testing()
   find_package(GTest 1.12 REQUIRED)
+else()
+  find_package(GTest 1.12 QUIET)
+endif()
+if(GTest_FOUND)
+  add_subdirectory(testing)
+endif()
+if(GIBBSFLOCK_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(GIBBSFLOCK_FUZZ)
