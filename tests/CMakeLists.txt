@@ -4,7 +4,7 @@ include(GoogleTest)
 add_library(gibbsflock_test_support STATIC support/plugin_test.cpp)
 target_include_directories(gibbsflock_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # fcl: the geometry tests cross-check the SDK's shapes against FCL (gibbsflock/fcl_shapes.hpp).
-target_link_libraries(gibbsflock_test_support PUBLIC gibbsflock gibbsflock::sdk GTest::gtest yaml-cpp fcl)
+target_link_libraries(gibbsflock_test_support PUBLIC gibbsflock gibbsflock::sdk gibbsflock::testing GTest::gtest yaml-cpp fcl)
 target_compile_definitions(gibbsflock_test_support PUBLIC
   GIBBSFLOCK_TEST_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
   GIBBSFLOCK_TEST_EXTRA_PLUGIN_DIR="${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins"

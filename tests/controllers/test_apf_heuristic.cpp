@@ -3,66 +3,20 @@
 // the first step.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <limits>
-#include <new>
 #include <vector>
 
+#include "gibbsflock/testing/alloc_counter.hpp"
+#include "gibbsflock/testing/builders.hpp"
 #include "support/plugin_test.hpp"
-
-// Counts heap allocations while `g_counting` is set (replaces the global operator new
-// for the whole process, plugins included).
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-// GCC sees free() paired with operator new after inlining; the pairing is intended here.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace gibbsflock {
 namespace {
 
+using testing::agent;
+using testing::LineReference;
 using testing::make;
-
-// p_r(t) = p0 + v t, v_r = v.
-class LineReference final : public Reference {
- public:
-  LineReference(Vec3 p0, Vec3 v) : p0_(std::move(p0)), v_(std::move(v)) {}
-  void configure(const Params&, const BuildContext&) override {}
-  ReferenceSample sample(double t) const override { return {p0_ + t * v_, v_}; }
-  double end_time() const override { return std::numeric_limits<double>::infinity(); }
-
- private:
-  Vec3 p0_, v_;
-};
-
-Agent agent(int id, const Vec3& p, const Vec3& v, std::span<const BetaPoint> obstacles = {}) {
-  Agent a;
-  a.id = id;
-  a.state = RobotState{p, v};
-  a.obstacles = obstacles;
-  return a;
-}
-
-Observation observation(std::span<const Agent> clique, const Reference& ref, double t) {
-  Observation o;
-  o.t = t;
-  o.clique = clique;
-  o.reference = &ref;
-  o.limits = testing::default_scene().limits;
-  return o;
-}
+using testing::observation;
 
 // u_g summed from separately built energies (what the controller must reproduce before saturation).
 Vec3 expected_ug(const std::vector<Owned<Energy>>& energies, const Observation& o) {
@@ -166,11 +120,14 @@ TEST(ApfHeuristic, NoAllocationAfterTheFirstStep) {
     const std::span<const Agent> sub(clique.data(), n);
     const Observation o = observation(sub, ref, 0.3 * static_cast<double>(n));
     const Vec3 expect = expected_ug(separate, o);
-    g_allocations = 0;
-    g_counting = true;
-    const Vec3 u = c->compute(o, report);
-    g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0) << "clique size " << n;
+    long allocations = 0;
+    Vec3 u;
+    {
+      const testing::AllocationScope scope;
+      u = c->compute(o, report);
+      allocations = scope.count();
+    }
+    if (testing::allocation_counting()) EXPECT_EQ(allocations, 0) << "clique size " << n;
     EXPECT_NEAR((u - expect).norm(), 0.0, 1e-12) << "clique size " << n;
   }
 }

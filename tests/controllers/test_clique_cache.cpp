@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "support/alloc_counter.hpp"
+#include "gibbsflock/testing/alloc_counter.hpp"
 
 using namespace gibbsflock;
 
@@ -181,7 +181,7 @@ TEST(CliqueCache, AbandonedBlockMakesWaitersRedoAlone) {
 }
 
 TEST(CliqueCache, RepeatedStepDoesNotAllocate) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   CliqueCache cache;
   std::vector<double> data(3 * 40, 1.0);
   std::vector<MemberBlock*> blocks;  // reserved here: only the cache's allocations count
@@ -199,7 +199,7 @@ TEST(CliqueCache, RepeatedStepDoesNotAllocate) {
   step(1);
   long n = 0;
   {
-    alloc_probe::Scope scope;
+    const gibbsflock::testing::AllocationScope scope;
     for (uint64_t s = 2; s < 6; ++s) step(s);
     n = scope.count();
   }
@@ -207,7 +207,7 @@ TEST(CliqueCache, RepeatedStepDoesNotAllocate) {
 }
 
 TEST(CliqueCache, ReservedStepDoesNotAllocateTheFirstTime) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   // 30 members of 40 candidates with 3 neighbours each, 29 pairs: within the
   // reservation, so even the first step allocates nothing. One member more
   // than reserved must allocate (the probe sees the growth).
@@ -229,12 +229,12 @@ TEST(CliqueCache, ReservedStepDoesNotAllocateTheFirstTime) {
   };
   long first = 0, over = 0;
   {
-    alloc_probe::Scope scope;
+    const gibbsflock::testing::AllocationScope scope;
     step(1, 30);
     first = scope.count();
   }
   {
-    alloc_probe::Scope scope;
+    const gibbsflock::testing::AllocationScope scope;
     step(2, 31);
     over = scope.count();
   }

@@ -19,9 +19,9 @@
 #include "gibbsflock/config.hpp"
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/simulator.hpp"
+#include "gibbsflock/testing/alloc_counter.hpp"
+#include "gibbsflock/testing/builders.hpp"
 #include "support/plugin_test.hpp"
-
-#include "support/alloc_counter.hpp"  // interposes malloc: one test file per executable
 
 namespace gibbsflock {
 namespace {
@@ -30,61 +30,20 @@ using testing::make;
 constexpr double kH = 0.15;
 constexpr double kDt = 0.05;
 
-// x_r(t) = p0 + t v (a constant-velocity reference).
-class TestReference final : public Reference {
- public:
-  TestReference(Vec3 p0, Vec3 v) : p0_(std::move(p0)), v_(std::move(v)) {}
-  void configure(const Params&, const BuildContext&) override {}
-  ReferenceSample sample(double t) const override { return {p0_ + t * v_, v_}; }
-  double end_time() const override { return std::numeric_limits<double>::infinity(); }
+using testing::sphere;
+using testing::static_point;
 
- private:
-  Vec3 p0_, v_;
-};
-
-// Robots of one clique (robot 0 first), their obstacles and a reference.
-struct Snapshot {
-  std::vector<Agent> agents;
-  std::vector<std::vector<BetaPoint>> obstacles;
-  TestReference reference{Vec3(3.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0)};
-  double t = 2.0;
-
-  void add(const Vec3& p, const Vec3& v, const Vec3& u_prev = Vec3::Zero(), std::vector<BetaPoint> obst = {}) {
-    Agent a;
-    a.id = 10 + static_cast<int>(agents.size());
-    a.state = RobotState{p, v};
-    a.u_prev = u_prev;
-    agents.push_back(a);
-    obstacles.push_back(std::move(obst));
-  }
-  Observation observation() {
-    for (size_t k = 0; k < agents.size(); ++k)
-      agents[k].obstacles = std::span<const BetaPoint>(obstacles[k].data(), obstacles[k].size());
-    Observation o;
-    o.t = t;
-    o.dt = kDt;
-    o.step = 40;
-    o.limits = testing::default_scene().limits;
-    o.clique = std::span<const Agent>(agents.data(), agents.size());
-    o.reference = &reference;
-    return o;
+// Robots of one clique (robot 0 first, ids from 10), their obstacles and a
+// constant-velocity reference, at t = 2 s, step 40.
+struct Snapshot : testing::Clique {
+  Snapshot() {
+    reference = testing::LineReference(Vec3(3.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0));
+    t = 2.0;
+    dt = kDt;
+    step = 40;
+    first_id = 10;
   }
 };
-
-BetaPoint static_point(const Vec3& p) {
-  BetaPoint b;
-  b.p = p;
-  b.source = 0;
-  return b;
-}
-BetaPoint dynamic_point(const Vec3& p, const Vec3& v, double radius = 0.12) {
-  BetaPoint b;
-  b.p = p;
-  b.v = v;
-  b.radius = radius;
-  b.dynamic = true;
-  return b;
-}
 
 // ---- the probe energy ----
 struct ProbeLog {
@@ -231,7 +190,7 @@ std::string controller(const std::string& sampler, const std::string& energies, 
 TEST(GrfPredictive, OneRobotWithGoalTermsPicksTheUnaryMinimiser) {
   for (const char* sampler : {"{type: uniform}", "{type: heuristic_cone}", "{type: heuristic_cone, frame: heuristic}"}) {
     Snapshot s;
-    s.reference = TestReference(Vec3(1.3, 0.4, 1.25), Vec3(0.1, 0.05, 0.0));
+    s.reference = testing::LineReference(Vec3(1.3, 0.4, 1.25), Vec3(0.1, 0.05, 0.0));
     s.add(Vec3(1.0, 0.0, 1.0), Vec3(0.05, 0.02, -0.01));
     const Observation obs = s.observation();
     auto ctrl = make<Controller>(controller(sampler, kGoal));
@@ -262,7 +221,7 @@ TEST(GrfPredictive, PredictionEqualsThreePlantStepsWithTheInputHeld) {
   auto ctrl = with_probe(controller("{type: uniform}", "energies: [{type: goal_position}]", "horizon: 0.15"));
   Snapshot s;
   s.add(Vec3(0.5, -0.2, 1.1), Vec3(0.1, -0.05, 0.02), Vec3::Zero(),
-        {static_point(Vec3(0.7, -0.2, 1.1)), dynamic_point(Vec3(0.2, 0.1, 1.0), Vec3(0.1, -0.2, 0.05))});
+        {static_point(Vec3(0.7, -0.2, 1.1)), sphere(Vec3(0.2, 0.1, 1.0), 0.12, Vec3(0.1, -0.2, 0.05))});
   const Observation obs = s.observation();
   g_log.clear();
   ControlReport rep;
@@ -365,7 +324,7 @@ TEST(GrfPredictive, CurrentInputNeighboursArePointMasses) {
   auto ctrl = with_probe(controller("{type: heuristic_cone}", energies, "neighbor_model: current_input"));
   Snapshot s;
   // Nothing symmetric about a plane, so the minimiser is unique.
-  s.reference = TestReference(Vec3(1.0, 0.2, 1.1), Vec3(0.15, 0.0, 0.01));
+  s.reference = testing::LineReference(Vec3(1.0, 0.2, 1.1), Vec3(0.15, 0.0, 0.01));
   s.add(Vec3(0.0, 0.0, 1.0), Vec3(0.1, 0.0, 0.02));
   s.add(Vec3(0.3, 0.1, 1.0), Vec3(0.05, 0.1, 0.0), Vec3(0.0, 0.3, 0.0));
   const Observation obs = s.observation();
@@ -421,10 +380,10 @@ TEST(GrfPredictive, SafetyFilterDropsCandidatesHeadingIntoACloseObstacle) {
     Vec3 v;
   };
   const Case cases[] = {{"static", static_point(Vec3(0.25, 0.0, 1.0)), Vec3(0.2, 0.0, 0.0)},
-                        {"dynamic", dynamic_point(Vec3(0.5, 0.0, 1.0), Vec3(-0.3, 0.0, 0.0)), Vec3(0.1, 0.0, 0.0)}};
+                        {"dynamic", sphere(Vec3(0.5, 0.0, 1.0), 0.12, Vec3(-0.3, 0.0, 0.0)), Vec3(0.1, 0.0, 0.0)}};
   for (const Case& c : cases) {
     Snapshot s;
-    s.reference = TestReference(Vec3(3.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0));
+    s.reference = testing::LineReference(Vec3(3.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0));
     s.add(Vec3(0.0, 0.0, 1.0), c.v, Vec3::Zero(), {c.obstacle});
     const Observation obs = s.observation();
     auto plain = make<Controller>(controller("{type: uniform}", kGoal));
@@ -480,7 +439,7 @@ TEST(GrfPredictive, SafetyFilterKeepsTheLargestClearanceWhenNoneSurvives) {
 // keeps the margin, while braking and sideways controls of the full grid do.
 TEST(GrfPredictive, SafetyFilterFallbackWhenNoConeCandidatePasses) {
   Snapshot s;
-  s.reference = TestReference(Vec3(3.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0));
+  s.reference = testing::LineReference(Vec3(3.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0));
   s.add(Vec3(0.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0), Vec3::Zero(), {static_point(Vec3(0.25, 0.0, 1.0))});
   const Observation obs = s.observation();
   const Energies en({"{type: goal_position}", "{type: goal_velocity}"});
@@ -518,12 +477,12 @@ TEST(GrfPredictive, SafetyFilterFallbackWhenNoConeCandidatePasses) {
   EXPECT_LT((u_brk - Vec3(-0.4, 0.0, 0.0)).norm(), 1e-12) << u_brk.transpose();
   EXPECT_GE(clearance(obs, u_brk), 0.03);
   // The fallbacks work in the workspace: no allocation once it is sized.
-  if (alloc_probe::kEnabled) {
+  if (gibbsflock::testing::allocation_counting()) {
     for (const char* f : {"{enabled: true, fallback: uniform}", "{enabled: true, fallback: braking}"}) {
       auto c = make<Controller>(controller("{type: heuristic_cone}", kGoal, std::string("safety_filter: ") + f));
       ControlReport r;
       const Vec3 first = c->compute(obs, r);
-      alloc_probe::Scope scope;
+      const gibbsflock::testing::AllocationScope scope;
       const Vec3 again = c->compute(obs, r);
       const long n = scope.count();
       EXPECT_EQ(n, 0) << f;
@@ -558,14 +517,14 @@ TEST(GrfPredictive, SafetyFilterFallbackWhenNothingPasses) {
 TEST(GrfPredictive, DeterministicAndWorkspaceReuse) {
   Snapshot a;
   a.add(Vec3(1.0, 0.0, 1.0), Vec3(0.15, 0.02, 0.0), Vec3(0.1, 0.0, 0.0),
-        {static_point(Vec3(1.2, 0.35, 1.0)), dynamic_point(Vec3(1.5, -0.1, 1.0), Vec3(-0.2, 0.0, 0.0))});
+        {static_point(Vec3(1.2, 0.35, 1.0)), sphere(Vec3(1.5, -0.1, 1.0), 0.12, Vec3(-0.2, 0.0, 0.0))});
   a.add(Vec3(1.3, 0.2, 1.05), Vec3(0.12, 0.0, 0.01), Vec3(0.0, 0.2, 0.0), {static_point(Vec3(1.3, 0.4, 1.0))});
   a.add(Vec3(0.8, -0.3, 0.95), Vec3(0.1, 0.05, 0.0), Vec3(0.2, 0.0, 0.0));
   a.add(Vec3(1.1, 0.35, 1.0), Vec3(0.13, -0.03, 0.0), Vec3::Zero(), {static_point(Vec3(1.1, 0.5, 1.0))});
   Snapshot b = a;  // a larger clique with more obstacles, to grow the workspace
   b.add(Vec3(0.7, 0.1, 1.2), Vec3(0.1, 0.0, 0.0));
   b.add(Vec3(1.0, -0.35, 1.1), Vec3(0.1, 0.1, 0.0), Vec3::Zero(),
-        {static_point(Vec3(1.0, -0.5, 1.1)), static_point(Vec3(0.9, -0.5, 1.1)), dynamic_point(Vec3(1.2, -0.6, 1.0), Vec3(0, 0.1, 0))});
+        {static_point(Vec3(1.0, -0.5, 1.1)), static_point(Vec3(0.9, -0.5, 1.1)), sphere(Vec3(1.2, -0.6, 1.0), 0.12, Vec3(0, 0.1, 0))});
   for (const char* model : {"full_set", "current_input"}) {
     const std::string yaml = controller("{type: heuristic_cone}", kAll, std::string("neighbor_model: ") + model);
     auto c1 = make<Controller>(yaml);
@@ -592,11 +551,11 @@ TEST(GrfPredictive, DeterministicAndWorkspaceReuse) {
 }
 
 TEST(GrfPredictive, NoAllocationInSteadyState) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  ASSERT_GE(alloc_probe::self_check(), 4);
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  ASSERT_GE(gibbsflock::testing::allocation_self_check(), 4);
   Snapshot a;
   a.add(Vec3(1.0, 0.0, 1.0), Vec3(0.15, 0.02, 0.0), Vec3(0.1, 0.0, 0.0),
-        {static_point(Vec3(1.2, 0.35, 1.0)), dynamic_point(Vec3(1.5, -0.1, 1.0), Vec3(-0.2, 0.0, 0.0))});
+        {static_point(Vec3(1.2, 0.35, 1.0)), sphere(Vec3(1.5, -0.1, 1.0), 0.12, Vec3(-0.2, 0.0, 0.0))});
   a.add(Vec3(1.3, 0.2, 1.05), Vec3(0.12, 0.0, 0.01), Vec3(0.0, 0.2, 0.0), {static_point(Vec3(1.3, 0.4, 1.0))});
   a.add(Vec3(0.8, -0.3, 0.95), Vec3(0.1, 0.05, 0.0));
   Snapshot b = a;
@@ -611,7 +570,7 @@ TEST(GrfPredictive, NoAllocationInSteadyState) {
     c->compute(oa, r);
     long allocations = 0;
     {
-      alloc_probe::Scope scope;
+      const gibbsflock::testing::AllocationScope scope;
       for (int k = 0; k < 3; ++k) {
         c->compute(oa, r);
         c->compute(ob, r);
@@ -626,14 +585,14 @@ TEST(GrfPredictive, FirstCallDoesNotAllocateWithinTheSceneBounds) {
   // configure() sizes everything from SceneInfo (group size, obstacle bound,
   // threads), so even the first call of a scratch allocates nothing: with
   // threads, a scratch may first be used long after the first step.
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   SceneInfo scene = testing::default_scene();
   scene.group_count = 4;
   scene.max_obstacle_points = 2;
   scene.threads = 1;
   Snapshot a;
   a.add(Vec3(1.0, 0.0, 1.0), Vec3(0.15, 0.02, 0.0), Vec3(0.1, 0.0, 0.0),
-        {static_point(Vec3(1.2, 0.35, 1.0)), dynamic_point(Vec3(1.5, -0.1, 1.0), Vec3(-0.2, 0.0, 0.0))});
+        {static_point(Vec3(1.2, 0.35, 1.0)), sphere(Vec3(1.5, -0.1, 1.0), 0.12, Vec3(-0.2, 0.0, 0.0))});
   a.add(Vec3(1.3, 0.2, 1.05), Vec3(0.12, 0.0, 0.01), Vec3(0.0, 0.2, 0.0), {static_point(Vec3(1.3, 0.4, 1.0))});
   a.add(Vec3(0.8, -0.3, 0.95), Vec3(0.1, 0.05, 0.0));
   a.add(Vec3(0.7, 0.1, 1.2), Vec3(0.1, 0.0, 0.0));
@@ -644,7 +603,7 @@ TEST(GrfPredictive, FirstCallDoesNotAllocateWithinTheSceneBounds) {
       ControlReport r;
       long allocations = 0;
       {
-        alloc_probe::Scope scope;
+        const gibbsflock::testing::AllocationScope scope;
         c->compute(o, r);
         allocations = scope.count();
       }

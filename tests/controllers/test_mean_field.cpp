@@ -15,7 +15,7 @@
 
 #include "gibbsflock/mean_field.hpp"
 
-#include "support/alloc_counter.hpp"  // interposes malloc: one test file per executable
+#include "gibbsflock/testing/alloc_counter.hpp"
 
 namespace gibbsflock {
 namespace {
@@ -388,8 +388,8 @@ TEST(MeanField, EmptyProblem) {
 }
 
 TEST(MeanField, ReusedWorkspaceDoesNotAllocate) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  ASSERT_GE(alloc_probe::self_check(), 4);
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  ASSERT_GE(gibbsflock::testing::allocation_self_check(), 4);
   std::mt19937_64 rng(6);
   RandomProblem big = random_problem(rng, 6, 9, 1.0, 1.0);
   for (auto& m : big.labels) m = 9;  // the largest sizes first
@@ -402,7 +402,7 @@ TEST(MeanField, ReusedWorkspaceDoesNotAllocate) {
   const double* unary_data = mf.unary(0).data();
   long allocations = 0;
   {
-    alloc_probe::Scope scope;
+    const gibbsflock::testing::AllocationScope scope;
     for (int k = 0; k < 5; ++k) {
       mf.reset(big.labels);
       for (size_t h = 0; h < big.labels.size(); ++h) mf.unary(static_cast<int>(h)) = big.unary[h];

@@ -17,6 +17,7 @@
 
 #include "gibbsflock/plant.hpp"
 #include "gibbsflock/simulator.hpp"
+#include "gibbsflock/testing/builders.hpp"
 #include "support/plugin_test.hpp"
 
 namespace gibbsflock {
@@ -24,47 +25,11 @@ namespace {
 
 using gibbsflock::testing::make;
 
-class LineReference final : public Reference {
- public:
-  LineReference(Vec3 p0, Vec3 v) : p0_(std::move(p0)), v_(std::move(v)) {}
-  void configure(const Params&, const BuildContext&) override {}
-  ReferenceSample sample(double t) const override { return {p0_ + t * v_, v_}; }
-  double end_time() const override { return std::numeric_limits<double>::infinity(); }
-
- private:
-  Vec3 p0_, v_;
-};
-
-Agent agent(int id, const Vec3& p, const Vec3& v, std::span<const BetaPoint> obstacles = {}) {
-  Agent a;
-  a.id = id;
-  a.state = RobotState{p, v};
-  a.obstacles = obstacles;
-  return a;
-}
-
-Observation observation(std::span<const Agent> clique, const Reference& ref, double t = 0.0) {
-  Observation o;
-  o.t = t;
-  o.clique = clique;
-  o.reference = &ref;
-  o.limits = gibbsflock::testing::default_scene().limits;
-  return o;
-}
-
-BetaPoint static_point(const Vec3& p) {
-  BetaPoint b;
-  b.p = p;
-  return b;
-}
-BetaPoint sphere(const Vec3& c, double radius, const Vec3& v) {
-  BetaPoint b;
-  b.p = c;
-  b.v = v;
-  b.radius = radius;
-  b.dynamic = true;
-  return b;
-}
+using gibbsflock::testing::agent;
+using gibbsflock::testing::LineReference;
+using gibbsflock::testing::observation;
+using gibbsflock::testing::sphere;
+using gibbsflock::testing::static_point;
 
 Vec3 control(Controller& c, const Observation& o) {
   ControlReport r;

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <vector>
 
+#include "gibbsflock/testing/builders.hpp"
 #include "support/plugin_test.hpp"
 
 namespace gibbsflock {
@@ -19,19 +20,8 @@ constexpr double kPi = std::numbers::pi;
 // exp(angle) - 1 for a right angle between the predicted velocity and u_go (python).
 constexpr double kDirRight = 3.8104773809653514;
 
-BetaPoint static_point(const Vec3& p) {
-  BetaPoint b;
-  b.p = p;
-  return b;
-}
-BetaPoint robot_point(const Vec3& p, const Vec3& v, double r = 0.12) {
-  BetaPoint b;
-  b.p = p;
-  b.v = v;
-  b.radius = r;
-  b.dynamic = true;
-  return b;
-}
+using testing::sphere;
+using testing::static_point;
 
 // psi_od of one candidate (p, v) against `obstacles`, with reference direction u_go.
 double psi(const Energy& e, const Vec3& p, const Vec3& v, const std::vector<BetaPoint>& obstacles,
@@ -154,10 +144,10 @@ TEST(ObstacleDirection, UnarySumsOverObstaclesWithRelativeVelocity) {
                   Vec3::UnitY()),
               10.0 * (2.0 + 0.13347406408508666) * kDirRight, 1e-9);
   // A dynamic beta moving with the robot: v_ib = 0, no risk.
-  EXPECT_EQ(psi(*e, Vec3::Zero(), v, {robot_point(Vec3(0.4, 0, 0), v)}, Vec3::UnitY()), 0.0);
+  EXPECT_EQ(psi(*e, Vec3::Zero(), v, {sphere(Vec3(0.4, 0, 0), 0.12, v)}, Vec3::UnitY()), 0.0);
   // A dynamic beta (r = 0.12) ahead, coming towards us: r_beta + r_c = 0.24, so at y = 0.2 it is in
   // sector I (z = 0.2/0.36 < lambda), while a static point there is safe.
-  EXPECT_NEAR(psi(*e, Vec3::Zero(), v, {robot_point(Vec3(0.6, 0.2, 0), Vec3(-0.3, 0, 0))}, Vec3::UnitY()),
+  EXPECT_NEAR(psi(*e, Vec3::Zero(), v, {sphere(Vec3(0.6, 0.2, 0), 0.12, Vec3(-0.3, 0, 0))}, Vec3::UnitY()),
               20.0 * kDirRight, 1e-9);
   EXPECT_EQ(psi(*e, Vec3::Zero(), v, {static_point(Vec3(0.6, 0.2, 0))}, Vec3::UnitY()), 0.0);
 }
@@ -186,7 +176,7 @@ TEST(ObstacleDirection, BypassIsOnConeEdgeInMotionPlane) {
   // A general 3-D case: |u_gob| = k_ob, angle to the obstacle direction = theta_III, in the plane of p_ib, v_ib.
   auto e = make<Energy>("{type: obstacle_direction}");
   const RobotState s{Vec3(1.0, 2.0, 0.5), Vec3(0.2, 0.1, -0.1)};
-  const BetaPoint b = robot_point(Vec3(1.35, 2.1, 0.4), Vec3(-0.05, 0.0, 0.05));
+  const BetaPoint b = sphere(Vec3(1.35, 2.1, 0.4), 0.12, Vec3(-0.05, 0.0, 0.05));
   const Vec3 pib = s.p - b.p, vib = s.v - b.v;
   const double theta = std::acos(-pib.dot(vib) / (pib.norm() * vib.norm()));
   const double theta3 = std::asin(std::min(1.0, 1.5 * 0.24 / pib.norm()));
@@ -205,7 +195,7 @@ TEST(ObstacleDirection, NoActionWithoutRelativeVelocity) {
   EXPECT_EQ(heuristic(*e, RobotState{Vec3::Zero(), Vec3::Zero()}, {static_point(Vec3(0.2, 0, 0))}).total,
             Vec3::Zero());
   const Vec3 v(0.2, 0.1, 0);
-  EXPECT_EQ(heuristic(*e, RobotState{Vec3::Zero(), v}, {robot_point(Vec3(0.3, 0.1, 0), v)}).total, Vec3::Zero());
+  EXPECT_EQ(heuristic(*e, RobotState{Vec3::Zero(), v}, {sphere(Vec3(0.3, 0.1, 0), 0.12, v)}).total, Vec3::Zero());
 }
 
 TEST(ObstacleDirection, HeadOnRobotsTurnToOppositeSidesEachToItsLeft) {
@@ -213,8 +203,8 @@ TEST(ObstacleDirection, HeadOnRobotsTurnToOppositeSidesEachToItsLeft) {
   for (double d : {0.5, 0.3}) {
     // A at the origin moving +x, B at (d, 0, 0) moving -x; each sees the other as a dynamic beta (r 0.12).
     const RobotState A{Vec3::Zero(), Vec3(0.2, 0, 0)}, B{Vec3(d, 0, 0), Vec3(-0.2, 0, 0)};
-    const Vec3 uA = heuristic(*e, A, {robot_point(B.p, B.v)}).total;
-    const Vec3 uB = heuristic(*e, B, {robot_point(A.p, A.v)}).total;
+    const Vec3 uA = heuristic(*e, A, {sphere(B.p, 0.12, B.v)}).total;
+    const Vec3 uB = heuristic(*e, B, {sphere(A.p, 0.12, A.v)}).total;
     ASSERT_TRUE(uA.allFinite() && uB.allFinite());
     // theta_III = asin(min(1, 0.36/d)); python: d=0.5 -> (6.939740629158989, 7.2); d=0.3 -> (0, 10).
     const double t3 = std::asin(std::min(1.0, 0.36 / d));
@@ -227,7 +217,7 @@ TEST(ObstacleDirection, HeadOnRobotsTurnToOppositeSidesEachToItsLeft) {
     EXPECT_NEAR(uA.z(), 0.0, 1e-12);
     EXPECT_NEAR(uB.z(), 0.0, 1e-12);
   }
-  const Vec3 u = heuristic(*e, RobotState{Vec3::Zero(), Vec3(0.2, 0, 0)}, {robot_point(Vec3(0.5, 0, 0), Vec3(-0.2, 0, 0))}).total;
+  const Vec3 u = heuristic(*e, RobotState{Vec3::Zero(), Vec3(0.2, 0, 0)}, {sphere(Vec3(0.5, 0, 0), 0.12, Vec3(-0.2, 0, 0))}).total;
   EXPECT_NEAR(u.x(), 6.939740629158989, 1e-9);
   EXPECT_NEAR(u.y(), 7.199999999999999, 1e-9);
 }
@@ -268,7 +258,7 @@ TEST(ObstacleDirection, HeuristicAddsToExistingSums) {
 TEST(ObstacleDirection, UnaryBatchEqualsColumnByColumnAndAdds) {
   auto e = make<Energy>("{type: obstacle_direction}");
   std::vector<BetaPoint> obs = {static_point(Vec3(0.3, 0.05, 0)), static_point(Vec3(0.2, -0.1, 0.05)),
-                                robot_point(Vec3(0.4, 0.1, 0), Vec3(-0.2, 0, 0))};
+                                sphere(Vec3(0.4, 0.1, 0), 0.12, Vec3(-0.2, 0, 0))};
   Agent a;
   a.obstacles = obs;
   const Vec3 u_go(0.1, 1.0, 0.2);

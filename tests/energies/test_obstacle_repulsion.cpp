@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "gibbsflock/testing/builders.hpp"
 #include "support/plugin_test.hpp"
 
 namespace gibbsflock {
@@ -12,20 +13,8 @@ namespace {
 
 using testing::make;
 
-BetaPoint static_point(const Vec3& p) {
-  BetaPoint b;
-  b.p = p;
-  return b;
-}
-BetaPoint dynamic_point(const Vec3& p, const Vec3& v, double r = 0.12) {
-  BetaPoint b;
-  b.p = p;
-  b.v = v;
-  b.radius = r;
-  b.dynamic = true;
-  b.source = -1;
-  return b;
-}
+using testing::sphere;
+using testing::static_point;
 
 // psi_or summed over `obstacles` at position p; `perceived` decides the range (k_n switch).
 double psi(const Energy& e, const Vec3& p, const std::vector<BetaPoint>& obstacles,
@@ -89,7 +78,7 @@ TEST(ObstacleRepulsion, DenseStaticPointsWidenRangeByKn) {
   EXPECT_NEAR(psi(*e, p, {at03}), 2.1076330869179705, 1e-10);
   EXPECT_NEAR(psi(*e, p, {at03, other}), 8.555050507777917, 1e-10);
   // A static point plus a dynamic one is not "dense".
-  const BetaPoint dyn = dynamic_point(p + Vec3(0, -3.0, 0), Vec3::Zero());
+  const BetaPoint dyn = sphere(p + Vec3(0, -3.0, 0), 0.12, Vec3::Zero());
   EXPECT_EQ(psi(*e, p, {near, dyn}), 0.0);
   // The count is over what the member perceives (in.member.obstacles), not the list scored.
   EXPECT_NEAR(psi(*e, p, {near}, {near, other}), 1.6837039570733747, 1e-10);
@@ -120,7 +109,7 @@ TEST(ObstacleRepulsion, HeuristicIsMinusGradient) {
     for (const auto& obs : std::vector<std::vector<BetaPoint>>{
              {static_point(Vec3(0.5, -0.1, 1.0))},  // single: range r_f
              {static_point(Vec3(0.5, -0.1, 1.0)), static_point(Vec3(0.1, 0.2, 0.6)),
-              dynamic_point(Vec3(0.2, -0.3, 0.8), Vec3(0.1, 0.1, 0))},  // dense: range k_n r_f
+              sphere(Vec3(0.2, -0.3, 0.8), 0.12, Vec3(0.1, 0.1, 0))},  // dense: range k_n r_f
          }) {
       const HeuristicSum sum = heuristic(*e, s, obs);
       const double h = 1e-6;
@@ -156,7 +145,7 @@ TEST(ObstacleRepulsion, HeuristicAddsToBothSums) {
 TEST(ObstacleRepulsion, DynamicUsesCentreDistance) {
   // The paper's psi_or uses ||p_i - p_beta|| for dynamic obstacles too (radius not subtracted).
   auto e = make<Energy>("{type: obstacle_repulsion}");
-  const BetaPoint d = dynamic_point(Vec3(0.3, 0, 0), Vec3(-0.2, 0, 0), 0.12);
+  const BetaPoint d = sphere(Vec3(0.3, 0, 0), 0.12, Vec3(-0.2, 0, 0));
   EXPECT_NEAR(psi(*e, Vec3::Zero(), {d}), 2.1076330869179705, 1e-10);
 }
 
@@ -169,7 +158,7 @@ TEST(ObstacleRepulsion, CoincidentPointIsFinite) {
 TEST(ObstacleRepulsion, UnaryBatchEqualsColumnByColumnAndAdds) {
   auto e = make<Energy>("{type: obstacle_repulsion}");
   std::vector<BetaPoint> obs = {static_point(Vec3(0.2, 0, 0)), static_point(Vec3(-0.1, 0.3, 0)),
-                                dynamic_point(Vec3(0, -0.2, 0.1), Vec3(0.1, 0, 0))};
+                                sphere(Vec3(0, -0.2, 0.1), 0.12, Vec3(0.1, 0, 0))};
   Agent a;
   a.obstacles = obs;
   UnaryInput in{a, std::span<const BetaPoint>(obs), {}, 0.15, Vec3::Zero(), Vec3::Zero(), Limits{}};

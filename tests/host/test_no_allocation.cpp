@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "gibbsflock/simulator.hpp"
-#include "support/alloc_counter.hpp"
+#include "gibbsflock/testing/alloc_counter.hpp"
 #include "support/plugin_test.hpp"
 
 using namespace gibbsflock;
@@ -18,19 +18,19 @@ long allocations_in_steps(const std::string& preset, int threads, int warm, int 
                                    gibbsflock::testing::registry());
   Simulation sim(s, gibbsflock::testing::registry(), threads);
   for (int k = 0; k < warm; ++k) sim.step();
-  alloc_probe::Scope scope;
+  const gibbsflock::testing::AllocationScope scope;
   for (int k = 0; k < measured; ++k) sim.step();
   return scope.count();
 }
 }  // namespace
 
 TEST(NoAllocation, CounterSeesAllocations) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  EXPECT_EQ(alloc_probe::self_check(), 4);
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  EXPECT_EQ(gibbsflock::testing::allocation_self_check(), 4);
 }
 
 TEST(NoAllocation, StepsAfterTheFirstDoNotAllocate) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   // Every buffer is sized before the loop (or, thread-wise, in the first
   // step): count every step of the 80 s run after the first, through the
   // crossing, both doors, the walls and the goals.
@@ -40,20 +40,20 @@ TEST(NoAllocation, StepsAfterTheFirstDoNotAllocate) {
 }
 
 TEST(NoAllocation, WithThreads) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   // 16 robots: above the parallel threshold, so the worker pool dispatches
   // every step; the shared and the private caches are both in use.
   EXPECT_EQ(allocations_in_steps("grf_heuristic_n8", 2, 1, 1599, "doors_n8"), 0);
 }
 
 TEST(NoAllocation, ImperfectSensing) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   // Noise, delay and packet loss: the held-state lists and the views are sized too.
   EXPECT_EQ(allocations_in_steps("grf_heuristic", 1, 1, 1599, "doors_noisy"), 0);
 }
 
 TEST(NoAllocation, LargeGroupWithDenseCliques) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   // 256 robots in one group through the pillars, 2 threads: cliques reach 16
   // members (more than the 13 sized for before), and every 20th step measures
   // whether sharing pays, through the group's shared cache.

@@ -18,7 +18,7 @@
 
 #include "support/plugin_test.hpp"
 
-#include "support/alloc_counter.hpp"  // interposes malloc: one test file per executable
+#include "gibbsflock/testing/alloc_counter.hpp"
 
 namespace gibbsflock {
 namespace {
@@ -230,15 +230,15 @@ TEST(HeuristicCone, RejectsBadParameters) {
 }
 
 TEST(HeuristicCone, SampleDoesNotAllocate) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  ASSERT_GE(alloc_probe::self_check(), 4);
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  ASSERT_GE(gibbsflock::testing::allocation_self_check(), 4);
   for (const char* frame : {"world", "heuristic"}) {
     auto s = make<Sampler>(yaml(0.2, frame, true));
     Eigen::Matrix3Xd out(3, s->capacity());
     long allocations = 0;
     int n = 0;
     {
-      alloc_probe::Scope scope;
+      const gibbsflock::testing::AllocationScope scope;
       for (int k = 0; k < 20; ++k) n += s->sample(Vec3(0.1 * k - 1.0, 0.3, 0.05 * k), 0.4, out);
       n += s->sample(Vec3::Zero(), 0.4, out);
       allocations = scope.count();

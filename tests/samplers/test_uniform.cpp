@@ -11,7 +11,7 @@
 
 #include "support/plugin_test.hpp"
 
-#include "support/alloc_counter.hpp"  // interposes malloc: one test file per executable
+#include "gibbsflock/testing/alloc_counter.hpp"
 
 namespace gibbsflock {
 namespace {
@@ -151,14 +151,14 @@ TEST(Uniform, BufferTooSmallThrows) {
 }
 
 TEST(Uniform, SampleDoesNotAllocate) {
-  if (!alloc_probe::kEnabled) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  ASSERT_GE(alloc_probe::self_check(), 4);
+  if (!gibbsflock::testing::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  ASSERT_GE(gibbsflock::testing::allocation_self_check(), 4);
   auto s = make<Sampler>("{type: uniform, include_zero: true}");
   Eigen::Matrix3Xd out(3, s->capacity());
   long allocations = 0;
   int n = 0;
   {
-    alloc_probe::Scope scope;
+    const gibbsflock::testing::AllocationScope scope;
     for (int k = 0; k < 10; ++k) n += s->sample(Vec3(0.1, 0.0, 0.0), 0.4, out);
     allocations = scope.count();
   }

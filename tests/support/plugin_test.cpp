@@ -23,18 +23,6 @@ Registry& registry() {
   return *reg;
 }
 
-SceneInfo default_scene() {
-  SceneInfo s;
-  s.scene_name = "test";
-  s.seed = 1;
-  s.dt = 0.05;
-  s.duration = 80.0;
-  s.limits = Limits{0.12, 0.3, 0.4, 0.4631};
-  s.arena_min = Vec3(0, -3, 0);
-  s.arena_max = Vec3(16, 3, 3);
-  return s;
-}
-
 Owned<Plugin> make_plugin(const std::string& kind, const std::string& yaml, const SceneInfo& scene) {
   const ConfigNode node = parse_yaml_string(yaml, "<test>");
   const PluginEntry entry = validate_plugin(node, kind, registry(), "test");

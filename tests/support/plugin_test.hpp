@@ -1,5 +1,8 @@
 // Test support: build plugins from inline YAML through the real registry
 // (dlopen of the build tree's plugins), so tests exercise the same path as a run.
+// Builders for inputs (agents, beta-points, observations, LineReference,
+// default_scene) and the allocation counter come from the contract kit,
+// gibbsflock::testing (testing/).
 #pragma once
 #include <gtest/gtest.h>
 
@@ -11,15 +14,12 @@
 #include "gibbsflock/reference.hpp"
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/sampler.hpp"
+#include "gibbsflock/testing/builders.hpp"  // default_scene(), paper_limits(), agents, observations
 
 namespace gibbsflock::testing {
 
 // The registry over the build tree's plugin folder (and the test plugins' folder when asked).
 Registry& registry();
-
-// The scene context used when a test does not give one: the paper's limits
-// (r_c 0.12, v_max 0.3, u_max 0.4, r_s 0.4631), dt 0.05, arena [0,16]x[-3,3]x[0,3].
-SceneInfo default_scene();
 
 // Builds a plugin entry of `kind` from inline YAML, e.g. "{type: inter_robot, k_a: 12}",
 // validated against the plugin's declaration, and configures it.
