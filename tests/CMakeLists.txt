@@ -70,6 +70,24 @@ add_test(NAME plugin_links
           "-DDIRS=${GIBBSFLOCK_PLUGIN_BUILD_DIR}|${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/host/plugin_links.cmake)
 
+# The plugin contract kit (testing/) over every shipped plugin: one ctest test per
+# plugin entry and contract, discovered when ctest runs (the plugins must be built).
+# The kit's suites built with this tree's plugin folder and examples as defaults
+# (test discovery runs an executable without arguments); tests/contract/examples.yaml
+# gives the entries of plugins with required parameters, and other modes.
+add_executable(test_contract_shipped ${PROJECT_SOURCE_DIR}/testing/suites/contract_tests.cpp)
+target_link_libraries(test_contract_shipped PRIVATE gibbsflock::testing GTest::gtest)
+target_compile_definitions(test_contract_shipped PRIVATE
+  GIBBSFLOCK_CONTRACT_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
+  GIBBSFLOCK_CONTRACT_EXAMPLES="${CMAKE_CURRENT_SOURCE_DIR}/contract/examples.yaml")
+add_dependencies(test_contract_shipped ${all_plugins})
+gtest_discover_tests(test_contract_shipped DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
+  PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
+
+# The kit's self-test runs the contract executable on the broken test plugins.
+target_compile_definitions(test_contract_kit PRIVATE GIBBSFLOCK_CONTRACT_TESTS="$<TARGET_FILE:gibbsflock_contract_tests>")
+add_dependencies(test_contract_kit gibbsflock_contract_tests)
+
 # The figure script on a short run, a comparison and a sweep.
 add_test(NAME figures COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/test_figures.sh $<TARGET_FILE:gibbsflock_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(figures PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
