@@ -4,6 +4,15 @@ project(altitude_band LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 find_package(gibbsflock REQUIRED)
-# gibbsflock_add_plugin builds lib gibbsflock_<name>.so with hidden visibility.
+# gibbsflock_add_plugin builds lib gibbsflock_<name>.so with hidden visibility,
+# linking gibbsflock::plugin_api and gibbsflock::sdk (never the host library).
 set(GIBBSFLOCK_PLUGIN_BUILD_DIR ${CMAKE_BINARY_DIR}/plugins)
 gibbsflock_add_plugin(altitude_band altitude_band.cpp)
+
+# `ctest` runs the plugin contract kit on this folder's plugins: every contract of
+# their kind, and their parameters through config.yaml (docs/plugins.md, "Testing a
+# plugin: the contract kit"). The kit ships with gibbsflock when it was built with GoogleTest.
+enable_testing()
+if(COMMAND gibbsflock_add_contract_tests)
+  gibbsflock_add_contract_tests(NAME altitude_band_contracts PLUGIN_DIRS ${GIBBSFLOCK_PLUGIN_BUILD_DIR})
+endif()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs gibbsflock into a temporary prefix, builds examples/altitude_band
-# against it with find_package(gibbsflock), and loads the plugin by type name
+# against it with find_package(gibbsflock), runs the installed contract kit on
+# it (ctest in the example's build folder), and loads the plugin by type name
 # from GIBBSFLOCK_PLUGIN_PATH in a short run.
 set -euo pipefail
 SRC="$1"; BUILD="$2"
@@ -12,6 +13,17 @@ cmake -S "$SRC/examples/altitude_band" -B "$WORK/build" -DCMAKE_PREFIX_PATH="$WO
   -DCMAKE_CXX_COMPILER="$CXX_USED" >/dev/null
 cmake --build "$WORK/build" -j2 >/dev/null
 test -f "$WORK/build/plugins/libgibbsflock_altitude_band.so"
+# The plugin links the plugin API, not the host library.
+NEEDED="$(readelf -d "$WORK/build/plugins/libgibbsflock_altitude_band.so")"
+grep -q 'libgibbsflock_plugin_api\.so' <<<"$NEEDED"
+if grep -q '\[libgibbsflock\.so' <<<"$NEEDED"; then echo "the plugin links the host library"; exit 1; fi
+# The contract kit, through the example's gibbsflock_add_contract_tests: every energy contract
+# passes on altitude_band (its gradient declaration included).
+ctest --test-dir "$WORK/build" --output-on-failure -V > "$WORK/contracts.log" 2>&1 || { cat "$WORK/contracts.log"; exit 1; }
+for t in FiniteOnRandomBlocks AddsIntoTheBuffers HeuristicIsMinusTheGradient; do
+  grep -q "\[       OK \] Plugins/EnergyContract.$t/altitude_band " "$WORK/contracts.log" || { cat "$WORK/contracts.log"; exit 1; }
+done
+grep -q "\[       OK \] Plugins/ParamsContract.RoundTripThroughEffectiveConfig/energy_altitude_band " "$WORK/contracts.log"
 export GIBBSFLOCK_PLUGIN_PATH="$WORK/build/plugins"
 GF="$WORK/prefix/bin/gibbsflock"
 "$GF" plugins --describe altitude_band | grep -q "energy altitude_band"
