@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "gibbsflock/fcl_shapes.hpp"
 #include "ompl_planning.hpp"
 
 namespace gibbsflock::ompl_planner {
@@ -72,7 +73,8 @@ FreeSpace::FreeSpace(const World& world, double clearance, const Vec3& lo, const
   objects_.reserve(world.shapes().size());
   std::vector<fcl::CollisionObjectd*> raw;
   for (const auto& s : world.shapes()) {
-    objects_.push_back(std::make_unique<fcl::CollisionObjectd>(s->geometry(), s->pose()));
+    const CollisionShape c = s->collision_shape();
+    objects_.push_back(std::make_unique<fcl::CollisionObjectd>(fcl_geometry(c), fcl_transform(c)));
     objects_.back()->computeAABB();
     raw.push_back(objects_.back().get());
   }

@@ -3,7 +3,8 @@
 include(GoogleTest)
 add_library(gibbsflock_test_support STATIC support/plugin_test.cpp)
 target_include_directories(gibbsflock_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gibbsflock_test_support PUBLIC gibbsflock gibbsflock::sdk GTest::gtest yaml-cpp)
+# fcl: the geometry tests cross-check the SDK's shapes against FCL (gibbsflock/fcl_shapes.hpp).
+target_link_libraries(gibbsflock_test_support PUBLIC gibbsflock gibbsflock::sdk gibbsflock::testing GTest::gtest yaml-cpp fcl)
 target_compile_definitions(gibbsflock_test_support PUBLIC
   GIBBSFLOCK_TEST_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
   GIBBSFLOCK_TEST_EXTRA_PLUGIN_DIR="${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins"
@@ -56,6 +57,39 @@ endif()
 add_test(NAME out_of_tree_plugin
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/out_of_tree.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
+
+# Layering: the plugin API's headers compile with only its and Eigen's include
+# folders and open no FCL, yaml-cpp, host or SDK header; plugins link the plugin
+# API and not the host.
+add_test(NAME plugin_api_headers
+  COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER}
+          -DHEADERS=${PROJECT_SOURCE_DIR}/framework/plugin_api/include
+          "-DINCLUDES=${PROJECT_SOURCE_DIR}/framework/plugin_api/include|$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>"
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/plugin_api_headers
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/host/plugin_api_headers.cmake)
+find_program(GIBBSFLOCK_READELF NAMES readelf ${CMAKE_READELF})
+add_test(NAME plugin_links
+  COMMAND ${CMAKE_COMMAND} -DREADELF=${GIBBSFLOCK_READELF}
+          "-DDIRS=${GIBBSFLOCK_PLUGIN_BUILD_DIR}|${CMAKE_BINARY_DIR}/lib/gibbsflock/test_plugins"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/host/plugin_links.cmake)
+
+# The plugin contract kit (testing/) over every shipped plugin: one ctest test per
+# plugin entry and contract, discovered when ctest runs (the plugins must be built).
+# The kit's suites built with this tree's plugin folder and examples as defaults
+# (test discovery runs an executable without arguments); tests/contract/examples.yaml
+# gives the entries of plugins with required parameters, and other modes.
+add_executable(test_contract_shipped ${PROJECT_SOURCE_DIR}/testing/suites/contract_tests.cpp)
+target_link_libraries(test_contract_shipped PRIVATE gibbsflock::testing GTest::gtest)
+target_compile_definitions(test_contract_shipped PRIVATE
+  GIBBSFLOCK_CONTRACT_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
+  GIBBSFLOCK_CONTRACT_EXAMPLES="${CMAKE_CURRENT_SOURCE_DIR}/contract/examples.yaml")
+add_dependencies(test_contract_shipped ${all_plugins})
+gtest_discover_tests(test_contract_shipped DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
+  PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
+
+# The kit's self-test runs the contract executable on the broken test plugins.
+target_compile_definitions(test_contract_kit PRIVATE GIBBSFLOCK_CONTRACT_TESTS="$<TARGET_FILE:gibbsflock_contract_tests>")
+add_dependencies(test_contract_kit gibbsflock_contract_tests)
 
 # The figure script on a short run, a comparison and a sweep.
 add_test(NAME figures COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/test_figures.sh $<TARGET_FILE:gibbsflock_cli> ${PROJECT_SOURCE_DIR})

@@ -310,7 +310,7 @@ TEST(Noisy, ASectionWithoutTypeIsTheNoisyModelWithItsOptions) {
 }
 
 TEST(Noisy, UnknownOrMisplacedKeysAreErrors) {
-  for (const std::string& bad : {"{position_nosie: 0.01}", "{type: noisy, position_nosie: 0.01}"}) {
+  for (const char* bad : {"{position_nosie: 0.01}", "{type: noisy, position_nosie: 0.01}"}) {
     try {
       load(scene(bad));
       FAIL() << bad;
