@@ -177,15 +177,33 @@ void MetricsAccumulator::fill_groups(RunMetrics& m, std::span<const RobotState> 
   }
 }
 
+RunInfo run_info(const Simulation& sim) {
+  RunInfo info;
+  info.scene = sim.scene_name();
+  info.seed = sim.seed();
+  info.dt = sim.dt();
+  info.steps = sim.step_index();
+  info.simulated_time = sim.time();
+  info.threads = sim.threads();
+  if (!sim.sensing_model().exact()) info.sensing = SensingResult{sim.sensing(), sim.sensing_stats()};
+  info.transport = sim.transport();
+  return info;
+}
+
 RunMetrics MetricsAccumulator::result(const Simulation& sim, double wall_seconds) const {
+  return result(run_info(sim), sim.states(), wall_seconds);
+}
+
+RunMetrics MetricsAccumulator::result(const RunInfo& info, std::span<const RobotState> final_states,
+                                      double wall_seconds) const {
   RunMetrics m;
-  m.scene = sim.scene_name();
-  m.seed = sim.seed();
-  m.dt = sim.dt();
-  m.steps = sim.step_index();
-  m.simulated_time = sim.time();
+  m.scene = info.scene;
+  m.seed = info.seed;
+  m.dt = info.dt;
+  m.steps = info.steps;
+  m.simulated_time = info.simulated_time;
   GroupTotals totals;
-  fill_groups(m, sim.states(), totals);
+  fill_groups(m, final_states, totals);
   bool any_collision = false;
   for (int r = 0; r < 4; ++r) {
     m.collisions[static_cast<size_t>(r)] = rules_[r];
@@ -202,7 +220,7 @@ RunMetrics MetricsAccumulator::result(const Simulation& sim, double wall_seconds
     o.r_inter_min = std::min(o.r_inter_min, g.r_inter_min);
     m.success = m.success && g.at_goal;
   }
-  const double n = std::max(1, sim.robot_count());
+  const double n = std::max<double>(1, static_cast<double>(final_states.size()));
   o.r_dev = sum_rdev / static_cast<double>(std::max<size_t>(1, m.groups.size()));
   o.u_avg = totals.u / n;
   o.u_avg_applied = totals.u_applied / n;
@@ -216,17 +234,17 @@ RunMetrics MetricsAccumulator::result(const Simulation& sim, double wall_seconds
   cs.energy_evaluations_per_robot_step = static_cast<double>(energy_) / rs;
   cs.reused_evaluation_share = energy_ > 0 ? static_cast<double>(reused_) / static_cast<double>(energy_) : 0.0;
   cs.max_iterations = max_iterations_;
-  if (!sim.sensing_model().exact()) m.sensing = SensingResult{sim.sensing(), sim.sensing_stats()};
+  m.sensing = info.sensing;
   TimingResult& tm = m.timing;
   tm.t_cal_avg = sum_compute_ / steps;
   tm.t_cal_per_robot_avg = sum_compute_ / rs;
   tm.control_wall_per_step = control_wall_ / steps;
   tm.wall_time = wall_seconds;
-  tm.real_time_factor = wall_seconds > 0 ? sim.time() / wall_seconds : 0.0;
-  tm.threads = sim.threads();
+  tm.real_time_factor = wall_seconds > 0 ? info.simulated_time / wall_seconds : 0.0;
+  tm.threads = info.threads;
   if (scene_.settings().control_budget > 0.0) tm.control_budget = scene_.settings().control_budget;
   tm.over_budget_robot_steps = over_budget_;
-  if (const CommandTransport* t = sim.transport()) {
+  if (const CommandTransport* t = info.transport) {
     m.transport_name = t->name();
     m.transport_json = t->stats_json();
   }

@@ -1,5 +1,6 @@
 // End-to-end checks of the paper's controller in scenes: a head-on encounter,
-// the door scene, and the steady-state spacing in open space.
+// the door scene (the shipped preset and the paper's verbatim), and the
+// steady-state spacing in open space.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -54,6 +55,29 @@ TEST(GrfScenes, DoorsWithoutCollisionAndAtTheGoals) {
     EXPECT_EQ(collisions(m), 0) << "seed " << seed << ": " << m["collisions"].dump();
     EXPECT_TRUE(m["success"].get<bool>()) << "seed " << seed << ": " << m["groups"].dump();
     EXPECT_GT(m["controller_stats"]["iterations_per_robot_step"].get<double>(), 1.0);  // inference ran
+  }
+}
+
+// The paper's controller verbatim (grf_paper: the paper's table, no safety
+// filter) on the door scene: its metrics pinned within tolerances around what
+// this tree measures (seeds 1-3: r_dev 0.281-0.298 m, L_avg 15.64-15.79 m,
+// u_avg 0.232-0.237 m/s^2), and safe with a margin.
+TEST(GrfScenes, PaperControllerOnDoorsWithinTolerances) {
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    SceneOptions o;
+    o.seed = seed;
+    o.controller = "grf_paper";
+    const json m = fly(load_scene(kScenes + "/doors.yaml", o, gibbsflock::testing::registry()));
+    const json& all = m["overall"];
+    EXPECT_EQ(collisions(m), 0) << "seed " << seed << ": " << m["collisions"].dump();
+    EXPECT_TRUE(m["success"].get<bool>()) << "seed " << seed << ": " << m["groups"].dump();
+    EXPECT_NEAR(all["r_dev"].get<double>(), 0.29, 0.02) << "seed " << seed;
+    EXPECT_NEAR(all["L_avg"].get<double>(), 15.7, 0.3) << "seed " << seed;
+    EXPECT_NEAR(all["u_avg"].get<double>(), 0.235, 0.015) << "seed " << seed;
+    EXPECT_GT(all["r_inter_min"].get<double>(), 0.30) << "seed " << seed;    // 2 r_c = 0.24
+    EXPECT_GT(all["r_static_min"].get<double>(), 0.18) << "seed " << seed;   // r_c = 0.12
+    EXPECT_GT(all["r_dynamic_min"].get<double>(), 0.27) << "seed " << seed;  // 2 r_c = 0.24
+    EXPECT_NEAR(m["controller_stats"]["candidates_per_robot_step"].get<double>(), 47, 3) << "seed " << seed;
   }
 }
 

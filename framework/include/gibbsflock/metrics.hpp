@@ -15,6 +15,7 @@
 namespace gibbsflock {
 
 class SceneRuntime;
+class CommandTransport;
 
 inline constexpr int kResultsSchema = 1;
 inline constexpr double kNever = std::numeric_limits<double>::infinity();  // a distance never observed
@@ -115,6 +116,20 @@ std::string to_json(const RunMetrics& m);
 // naming `origin` if the text is not one (or is of a newer schema).
 RunMetrics metrics_from_json(const std::string& text, const std::string& origin);
 
+// What a run's metrics say about the run itself, beside the accumulated sums
+// (a Simulation gives it; tests build it by hand).
+struct RunInfo {
+  std::string scene;
+  uint64_t seed = 1;
+  double dt = 0.0;
+  int64_t steps = 0;
+  double simulated_time = 0.0;
+  int threads = 1;
+  std::optional<SensingResult> sensing;  // none: exact sensing
+  const CommandTransport* transport = nullptr;
+};
+RunInfo run_info(const Simulation& sim);
+
 // Accumulates the metrics over the steps of a run; result() assembles them.
 class MetricsAccumulator : public StepObserver {
  public:
@@ -125,6 +140,8 @@ class MetricsAccumulator : public StepObserver {
   void count_over_budget() { ++over_budget_; }
   int64_t over_budget() const { return over_budget_; }
   RunMetrics result(const Simulation& sim, double wall_seconds) const;
+  // The same from the run's description and its final states (robots in scene order).
+  RunMetrics result(const RunInfo& info, std::span<const RobotState> final_states, double wall_seconds) const;
 
  private:
   struct RobotSums {
