@@ -159,6 +159,20 @@ void RobotNode::perceive_through_model(int64_t step, double t, const PerceptionI
   }
 }
 
+// A model records every step, in order. Steps the node did not answer (a
+// realtime node that fell behind) are recorded with the states it has now,
+// the newest it knows; the model then perceives the step asked for.
+void RobotNode::record_skipped(int64_t step, const HeardStates& heard) {
+  if (step <= last_step_)
+    throw RunError("robot " + std::to_string(robot_) + ": step " + std::to_string(step) + " after step " +
+                   std::to_string(last_step_) + ": a sensing model needs the steps in increasing order");
+  for (int64_t k = last_step_ + 1; k < step; ++k) {
+    const double tk = static_cast<double>(k) * dt();
+    scene_->moving_obstacles(tk, moving_);
+    sensing_->record(SensingInput{k, tk, heard.states, heard.u_prev, moving_});
+  }
+}
+
 Vec3 RobotNode::compute(int64_t step, const HeardStates& heard, ControlReport& report) {
   const size_t n = static_cast<size_t>(robot_count());
   if (heard.states.size() != n || heard.u_prev.size() != n || heard.group.size() != n || heard.known.size() != n ||
@@ -166,6 +180,7 @@ Vec3 RobotNode::compute(int64_t step, const HeardStates& heard, ControlReport& r
     throw RunError("heard states do not cover the scene's " + std::to_string(n) + " robots");
   if (!heard.known[static_cast<size_t>(robot_)]) throw RunError("the robot's own state is not known");
   const double t = static_cast<double>(step) * dt();  // as Simulation::time()
+  if (!sensing_->exact()) record_skipped(step, heard);  // before moving_ is set for t
   scene_->moving_obstacles(t, moving_);
   PerceptionInput in;
   in.world = &scene_->world();
@@ -176,6 +191,7 @@ Vec3 RobotNode::compute(int64_t step, const HeardStates& heard, ControlReport& r
   in.age = heard.age;
   if (sensing_->exact()) perceive_exact(in, heard);
   else perceive_through_model(step, t, in, heard);
+  last_step_ = step;
 
   const Observation obs = make_observation(t, dt(), step, limits(), std::span<const Agent>(clique_.data(), clique_.size()),
                                            group_runtime().reference.get(), 0);

@@ -35,12 +35,12 @@ TEST(DdsCli, BadInputIsRefusedClearly) {
   expect_error("node " + d + " --robot purple/01 --domain 150", 2, "not '01'");
   expect_error("launch " + d + " --transport dds --kill purple/9@0.5", 2, "group purple has robots 0-3");
   expect_error("launch " + d + " --transport dds --kill purple/1", 2, "expected GROUP/INDEX@T");
-  // Imperfect sensing is not carried over DDS: refused rather than ignored.
+  // A sensing section runs in the nodes (test_lockstep_sensing.cpp); a bad one is refused at its key.
+  const std::string bad_delay = kSrc + "/scenarios/doors_noisy.yaml --set sensing.delay=0.03";
   for (const char* cmd : {"launch", "sim"})
-    expect_error(std::string(cmd) + " " + kSrc + "/scenarios/doors_noisy.yaml --transport dds --domain 150", 2,
-                 "the distributed mode supports exact sensing only");
-  expect_error("node " + kSrc + "/scenarios/doors_noisy.yaml --robot purple/0 --domain 150", 2,
-               "the distributed mode supports exact sensing only");
+    expect_error(std::string(cmd) + " " + bad_delay + " --transport dds --domain 150", 2,
+                 "sensing.delay: delay (0.03 s) must be a multiple of time.dt");
+  expect_error("node " + bad_delay + " --robot purple/0 --domain 150", 2, "sensing.delay: delay (0.03 s) must be a multiple");
 }
 
 TEST(DdsCli, MissingPeersAreAFaultWithTheirNames) {

@@ -37,3 +37,24 @@ TEST(Realtime, DoorsWithGrfHeuristicWithoutSafetyViolation) {
   EXPECT_TRUE(t.contains("late_ticks"));
   EXPECT_EQ(t["per_robot"].size(), 8u);
 }
+
+TEST(Realtime, DoorsNoisyRunsTheSensingModelInEveryNode) {
+  // Each node runs the scene's model on the states it has; a node that fell behind records the steps it skipped.
+  const std::string dir = temp_dir("realtime_noisy");
+  std::string out;
+  ASSERT_EQ(launch(kSrc + "/scenarios/doors_noisy.yaml --seed 1 --set time.duration=10 --mode realtime --rate 10 --out " +
+                       dir,
+                   122, &out),
+            0)
+      << out;
+  const auto m = metrics(dir);
+  const auto& t = m["transport"];
+  EXPECT_EQ(t["mode"], "realtime");
+  EXPECT_EQ(t["lost_nodes"], 0);
+  ASSERT_TRUE(t.contains("sensing"));
+  EXPECT_GT(t["sensing"]["states_heard"].get<int64_t>(), 0);
+  EXPECT_GT(t["sensing"]["mean_age"].get<double>(), 0.0);  // at least the scene's one step of delay
+  ASSERT_EQ(t["per_robot"].size(), 8u);
+  for (const auto& r : t["per_robot"]) EXPECT_GT(r["node"]["sensing"]["states_heard"].get<int64_t>(), 0) << r["robot"];
+  EXPECT_TRUE(m.contains("sensing"));  // the simulator's model on the true states, as `run` reports it
+}

@@ -400,3 +400,35 @@ TEST(Noisy, RobotNodesRunTheModelAndGiveTheInProcessCommands) {
     EXPECT_EQ(a.sum_age, b.sum_age);
   }
 }
+
+TEST(Noisy, ARobotNodeRecordsTheStepsItSkippedAndRefusesGoingBack) {
+  // A realtime node that fell behind answers step 4 after step 0: the model must
+  // still have steps 1-3 (here: the delay of 2 steps reads step 2). They are
+  // recorded with the states the node has, so it answers as a node that was
+  // given those states at every step (apf_heuristic keeps nothing between steps;
+  // no packet loss: a view keeps nothing either). A moving sphere beside purple/0
+  // checks that the step asked for perceives the obstacles of its own time.
+  SceneOptions o;
+  for (const char* set : {"groups.*.controller=apf_heuristic", "sensing.delay=0.1", "sensing.packet_loss=0",
+                          "obstacles.moving_spheres.spheres=[{radius: 0.15, speed: 0.1, waypoints: [[0.4, -1.8, 1.2], "
+                          "[0.4, 1.5, 1.2]]}]"})
+    o.overrides.push_back(parse_override(set));
+  const LoadedScene s = load_scene(kScenes + "/doors_noisy.yaml", o, gibbsflock::testing::registry());
+  RobotNode skipping(s, gibbsflock::testing::registry(), 0), every(s, gibbsflock::testing::registry(), 0);
+  const size_t n = static_cast<size_t>(skipping.robot_count());
+  const std::vector<RobotState> s0 = skipping.scene().start_states();
+  std::vector<RobotState> s4 = s0;
+  for (size_t j = 0; j < n; ++j) s4[j].p += Vec3(0.01 * static_cast<double>(j), 0.005, 0.0);
+  const std::vector<Vec3> u_prev(n, Vec3::Zero());
+  const std::vector<uint8_t> known(n, 1);
+  auto heard = [&](const std::vector<RobotState>& x) {
+    return HeardStates{x, u_prev, skipping.scene().robot_group(), known, {}};
+  };
+  ControlReport r;
+  EXPECT_EQ(skipping.compute(0, heard(s0), r), every.compute(0, heard(s0), r));
+  for (int64_t k = 1; k < 4; ++k) every.compute(k, heard(s4), r);
+  const Vec3 u = skipping.compute(4, heard(s4), r);
+  EXPECT_EQ(u, every.compute(4, heard(s4), r));
+  EXPECT_THROW(skipping.compute(4, heard(s4), r), RunError);
+  EXPECT_THROW(skipping.compute(2, heard(s4), r), RunError);
+}

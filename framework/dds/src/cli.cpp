@@ -14,7 +14,6 @@
 #include "gibbsflock/dds/distributed.hpp"
 #include "gibbsflock/node.hpp"
 #include "gibbsflock/run.hpp"
-#include "gibbsflock/sensing.hpp"
 #include "gibbsflock/simulator.hpp"
 
 namespace fs = std::filesystem;
@@ -52,16 +51,9 @@ void add_sim_args(CLI::App* cmd, DdsArgs& a) {
 }
 
 void add_node_args(CLI::App* cmd, DdsArgs& a) {
-  cmd->add_option("--loss", a.loss, "receive-side message loss: each other robot's state is dropped with this probability, in [0, 1)");
+  cmd->add_option("--loss", a.loss, "receive-side message loss: each other robot's state is dropped with this probability, "
+                                    "in [0, 1); before the scene's sensing model, which perceives what the node kept");
   cmd->add_option("--max-age", a.max_age, "a held state older than this is forgotten, its robot not perceived [s] (default 0.5)");
-}
-
-void require_exact_sensing(const LoadedScene& scene) {
-  const Params& s = scene.params.get_section("sensing");
-  if (!SensingOptions::from(s, scene.params.get_section("time").get_double("dt")).exact())
-    throw ConfigError(s.loc, "sensing",
-                      "the distributed mode supports exact sensing only: this scene's sensing: section (noise, delay or "
-                      "packet loss) would be ignored; remove it, or use --loss for receive-side message loss");
 }
 
 // The scene's groups (names, first robot, count) without building anything.
@@ -249,7 +241,6 @@ int run_sim(const CLI::App& cmd, const SimArgs& a, cli::Context& ctx) {
   const bool dds = da.transport == "dds";
   const std::string out = a.out.empty() ? cli::default_out(a.scene, scene, dds ? "-dds-" + da.mode : "") : a.out;
   if (!dds) return run_inproc(scene, ctx.registry, out, a);
-  require_exact_sensing(scene);
   const SimOptions so = sim_options(da, a.quiet);
   return a.is_launch ? run_launch(scene, a, so, ctx, out) : run_sim_dds(scene, ctx.registry, so, a, out);
 }
@@ -290,7 +281,6 @@ void add_node_options(CLI::App& cmd, NodeArgs& a) {
 
 int run_node_command(const CLI::App& cmd, const NodeArgs& a, cli::Context& ctx) {
   const LoadedScene scene = load_scene(a.scene.file, cli::scene_options(a.scene), ctx.registry);
-  require_exact_sensing(scene);
   const int robot = parse_robot(a.robot, group_list(scene));
   NodeOptions no;
   no.connection = Connection{a.dds.domain, a.dds.config};

@@ -276,6 +276,13 @@ class NodeRun {
     lost_since_ = 0;
     c.received = received_;
     c.uptime = wall_now() - listen0_;
+    const SensingStats& st = node_.sensing_stats();
+    c.sensing_heard = st.heard;
+    c.sensing_lost = st.lost;
+    c.sensing_held = st.held;
+    c.sensing_dropped = st.dropped;
+    c.sensing_age_sum = st.sum_age;
+    c.sensing_age_max = st.max_age;
     check(dds_write(cmd_wr_, &c), "command write");
     last_done_ = s;
   }

@@ -36,6 +36,7 @@ struct RobotLink {
   // As the node reported them.
   int64_t used = 0, held = 0, lost_states = 0, dropped = 0, received = 0;
   double age_sum = 0.0, age_max = 0.0, wall_age_sum = 0.0, wall_age_max = 0.0, uptime = 0.0;
+  SensingStats sensing;  // the scene's sensing model in the node, for its robot (totals)
 };
 
 struct Event {
@@ -49,6 +50,18 @@ struct Event {
 // {"mean": scale sum / count (0 without any), "max": scale max}
 nlohmann::json stats(double sum, double max, double count, double scale = 1.0) {
   return {{"mean", count > 0 ? scale * sum / count : 0.0}, {"max", scale * max}};
+}
+
+// What the nodes' sensing models counted (the names of metrics.json's `sensing` block).
+nlohmann::json sensing_counts(const SensingStats& st) {
+  const int64_t used = st.heard + st.held;
+  return {{"states_heard", st.heard},
+          {"states_lost", st.lost},
+          {"states_held", st.held},
+          {"states_dropped", st.dropped},
+          {"loss_rate", st.heard + st.lost > 0 ? static_cast<double>(st.lost) / static_cast<double>(st.heard + st.lost) : 0.0},
+          {"mean_age", used > 0 ? st.sum_age / static_cast<double>(used) : 0.0},
+          {"max_age_seen", st.max_age}};
 }
 
 // States a node received per second of its uptime.
@@ -102,7 +115,7 @@ class SimTransport final : public CommandTransport {
   std::vector<void*> ptrs_;
   std::vector<dds_sample_info_t> infos_;
   std::vector<double> wall_age_max_samples_;  // per command: the oldest state it used [s]
-  bool started_ = false, stopped_ = false;
+  bool started_ = false, stopped_ = false, exact_sensing_ = true;
   int64_t step_ = 0;
   double t_sim_ = 0.0;
   double wall_start_ = 0.0, wall_end_ = 0.0, wait_seconds_ = 0.0, next_deadline_ = 0.0;
@@ -112,6 +125,7 @@ class SimTransport final : public CommandTransport {
 void SimTransport::start(const Simulation& sim) {
   n_ = sim.robot_count();
   dt_ = sim.dt();
+  exact_sensing_ = sim.sensing_model().exact();
   const double wait0 = wall_now();
   pp_ = std::make_unique<Participant>(o_.connection);
   dds_qos_t* sq = state_qos(o_.mode);
@@ -264,6 +278,8 @@ void SimTransport::drain() {
       r.report.iterations = c.iterations;
       r.report.energy_evaluations = c.energy_evaluations;
       r.compute_seconds = c.compute_seconds;
+      r.sensing = SensingStats{c.sensing_heard, c.sensing_lost, c.sensing_held,
+                               c.sensing_dropped, c.sensing_age_sum, c.sensing_age_max};
     }
   }
 }
@@ -410,6 +426,7 @@ nlohmann::json SimTransport::robot_json(const RobotLink& r) const {
                {"robots_dropped", r.dropped},
                {"state_age_ticks", stats(r.age_sum, r.age_max, static_cast<double>(r.used))},
                {"state_age_ms", stats(r.wall_age_sum, r.wall_age_max, static_cast<double>(r.used), 1e3)}};
+  if (!exact_sensing_) e["node"]["sensing"] = sensing_counts(r.sensing);
   return e;
 }
 
@@ -462,6 +479,11 @@ std::string SimTransport::stats_json() const {
   j["robots_dropped"] = sum(&RobotLink::dropped);
   j["state_age_ticks"] = stats(sum(&RobotLink::age_sum), most(&RobotLink::age_max), static_cast<double>(used));
   j["state_age_ms"] = state_age_ms(used);
+  if (!exact_sensing_) {
+    SensingStats total;
+    for (const auto& r : robots_) total.add(r.sensing);
+    j["sensing"] = sensing_counts(total);
+  }
   json ev = json::array();
   for (const auto& e : events_)
     ev.push_back({{"kind", e.kind}, {"robot", robots_[static_cast<size_t>(e.robot)].name}, {"step", e.step}, {"t", e.t},

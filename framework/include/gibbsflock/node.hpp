@@ -50,7 +50,10 @@ class RobotNode {
 
   // The robot's control at `step` (t = step dt) from what it heard. The robot's
   // own entry must be known. Call it once per step, in step order (a sensing
-  // model keeps what it heard). Throws RunError if the controller throws.
+  // model keeps what it heard); with a sensing model a step not above the last
+  // one throws RunError, and skipped steps (a realtime node that fell behind)
+  // are recorded into the model with the heard states given. Throws RunError
+  // if the controller throws.
   //
   // With an exact sensing model the clique is the perception of the heard
   // states. Otherwise the node runs the model as the simulator does, for its
@@ -66,7 +69,9 @@ class RobotNode {
   void perceive_exact(const PerceptionInput& in, const HeardStates& heard);
   void perceive_through_model(int64_t step, double t, const PerceptionInput& in, const HeardStates& heard);
   const SensingStats& own_stats() const;
+  void record_skipped(int64_t step, const HeardStates& heard);
   int robot_;
+  int64_t last_step_ = -1;
   std::unique_ptr<SceneRuntime> scene_;
   Owned<Controller> controller_;
   Owned<SensingModel> sensing_;
