@@ -45,6 +45,7 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 include(cmake/GibbsflockPlugin.cmake)
 include(cmake/GibbsflockCli.cmake)
+include(cmake/GibbsflockOptions.cmake)
 include(cmake/GibbsflockContractTests.cmake)
 
 add_subdirectory(framework)
@@ -53,22 +54,15 @@ add_subdirectory(framework)
 # its IDL compiler (cyclonedds-tools) are found.
 find_package(CycloneDDS CONFIG QUIET)
 find_program(GIBBSFLOCK_IDLC idlc)
-if(CycloneDDS_FOUND AND GIBBSFLOCK_IDLC)
-  set(gibbsflock_dds_default ON)
-else()
-  set(gibbsflock_dds_default OFF)
-endif()
-option(GIBBSFLOCK_DDS "Build the distributed mode over Cyclone DDS (gibbsflock sim/node/launch --transport dds)"
-  ${gibbsflock_dds_default})
+gibbsflock_found_option(GIBBSFLOCK_DDS
+  DOC "Build the distributed mode over Cyclone DDS (gibbsflock sim/node/launch --transport dds)"
+  FOUND CycloneDDS_FOUND GIBBSFLOCK_IDLC
+  NEEDS "Cyclone DDS and idlc: apt-get install cyclonedds-dev cyclonedds-tools"
+  ON_STATUS "distributed mode over Cyclone DDS ${CycloneDDS_VERSION}"
+  OFF_STATUS "distributed mode off (Cyclone DDS not found or GIBBSFLOCK_DDS=OFF)")
 if(GIBBSFLOCK_DDS)
-  if(NOT CycloneDDS_FOUND OR NOT GIBBSFLOCK_IDLC)
-    message(FATAL_ERROR "GIBBSFLOCK_DDS=ON needs Cyclone DDS and idlc: apt-get install cyclonedds-dev cyclonedds-tools")
-  endif()
   enable_language(C)
   add_subdirectory(framework/dds)
-  message(STATUS "gibbsflock: distributed mode over Cyclone DDS ${CycloneDDS_VERSION}")
-else()
-  message(STATUS "gibbsflock: distributed mode off (Cyclone DDS not found or GIBBSFLOCK_DDS=OFF)")
 endif()
 add_subdirectory(plugins)
 
@@ -76,22 +70,15 @@ add_subdirectory(plugins)
 # and Ceres (libceres-dev) are found.
 find_package(NLopt 2.7 QUIET)
 find_package(Ceres 2.1 QUIET)
-if(NLopt_FOUND AND Ceres_FOUND)
-  set(gibbsflock_tuning_default ON)
-else()
-  set(gibbsflock_tuning_default OFF)
-endif()
-option(GIBBSFLOCK_TUNING "Build offline gain tuning over NLopt and Ceres (gibbsflock tune, compare --tuned)"
-  ${gibbsflock_tuning_default})
+gibbsflock_found_option(GIBBSFLOCK_TUNING
+  DOC "Build offline gain tuning over NLopt and Ceres (gibbsflock tune, compare --tuned)"
+  FOUND NLopt_FOUND Ceres_FOUND
+  NEEDS "NLopt >= 2.7 and Ceres >= 2.1: apt-get install libnlopt-dev libceres-dev"
+  ON_STATUS "tuning over NLopt ${NLopt_VERSION} and Ceres ${Ceres_VERSION}"
+  OFF_STATUS "tuning off (NLopt or Ceres not found, or GIBBSFLOCK_TUNING=OFF): no `gibbsflock tune`; \
+apt-get install libnlopt-dev libceres-dev and configure with -DGIBBSFLOCK_TUNING=ON")
 if(GIBBSFLOCK_TUNING)
-  if(NOT NLopt_FOUND OR NOT Ceres_FOUND)
-    message(FATAL_ERROR "GIBBSFLOCK_TUNING=ON needs NLopt >= 2.7 and Ceres >= 2.1: apt-get install libnlopt-dev libceres-dev")
-  endif()
   add_subdirectory(tuning)
-  message(STATUS "gibbsflock: tuning over NLopt ${NLopt_VERSION} and Ceres ${Ceres_VERSION}")
-else()
-  message(STATUS "gibbsflock: tuning off (NLopt or Ceres not found, or GIBBSFLOCK_TUNING=OFF): no `gibbsflock tune`; "
-    "apt-get install libnlopt-dev libceres-dev and configure with -DGIBBSFLOCK_TUNING=ON")
 endif()
 add_subdirectory(planners)
 

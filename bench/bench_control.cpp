@@ -28,12 +28,14 @@ struct StepCounts {
     }
     ++steps;
   }
-  void report(benchmark::State& state) const {
+  // The counters, and the simulated seconds per wall-clock second of steps `dt` long.
+  void report(benchmark::State& state, double dt) const {
     const double n = std::max<int64_t>(1, steps);
     state.counters["candidates_per_step"] = candidates / n;
     state.counters["iterations_per_step"] = iterations / n;
     state.counters["energy_evals_per_step"] = evaluations / n;
     state.counters["reused_share"] = evaluations > 0 ? reused / evaluations : 0.0;
+    state.counters["real_time_factor"] = benchmark::Counter(static_cast<double>(steps) * dt, benchmark::Counter::kIsRate);
   }
 };
 
@@ -60,13 +62,18 @@ std::unique_ptr<Simulation> doors_at(const std::string& preset, double t, const 
 
 const char* kPresets[] = {"grf_heuristic", "grf_uniform", "apf_heuristic", "olfati_saber", "vasarhelyi"};
 
+// The preset of the benchmark's argument; "" (and the benchmark skipped) when it is not installed.
+std::string preset_of(benchmark::State& state) {
+  const std::string preset = kPresets[state.range(0)];
+  if (!find_preset(preset, "").empty()) return preset;
+  state.SkipWithError(("preset not found: " + preset).c_str());
+  return "";
+}
+
 // One robot's control step at t = 28 s: the two groups meet between the walls.
 void BM_RobotControl(benchmark::State& state) {
-  const std::string preset = kPresets[state.range(0)];
-  if (find_preset(preset, "").empty()) {
-    state.SkipWithError(("preset not found: " + preset).c_str());
-    return;
-  }
+  const std::string preset = preset_of(state);
+  if (preset.empty()) return;
   auto sim = doors_at(preset, 28.0);
   ControlReport rep;
   int robot = 0;
@@ -81,58 +88,37 @@ void BM_RobotControl(benchmark::State& state) {
 }
 BENCHMARK(BM_RobotControl)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
-// A whole step of doors (8 robots) averaged over the first 40 s: exactly 800
-// steps, so that every controller is measured over the same flight (a free
-// iteration count would stop the slow ones early, before the groups meet).
-void BM_DoorsStep(benchmark::State& state) {
-  const std::string preset = kPresets[state.range(0)];
-  if (find_preset(preset, "").empty()) {
-    state.SkipWithError(("preset not found: " + preset).c_str());
-    return;
-  }
-  auto sim = doors_at(preset, 0.0);
-  int64_t steps = 0;
+// Whole steps of doors (8 robots) over its first 40 s, again from the start when the benchmark
+// wants more steps; `share`: the preset's share_cliques as it is, or false.
+void doors_steps(benchmark::State& state, const std::string& preset, bool share) {
+  auto sim = doors_at(preset, 0.0, "doors", share);
   StepCounts counts;
   for (auto _ : state) {
     if (sim->time() >= 40.0) {
       state.PauseTiming();
-      sim = doors_at(preset, 0.0);
+      sim = doors_at(preset, 0.0, "doors", share);
       state.ResumeTiming();
     }
     sim->step();
     counts.add(*sim);
-    ++steps;
   }
-  counts.report(state);
-  state.SetLabel(preset);
-  state.counters["real_time_factor"] =
-      benchmark::Counter(static_cast<double>(steps) * sim->dt(), benchmark::Counter::kIsRate);
+  counts.report(state, sim->dt());
+  state.SetLabel(share ? preset : preset + " unshared");
+}
+
+// A whole step of doors averaged over the first 40 s: exactly 800 steps, so
+// that every controller is measured over the same flight (a free iteration
+// count would stop the slow ones early, before the groups meet).
+void BM_DoorsStep(benchmark::State& state) {
+  const std::string preset = preset_of(state);
+  if (!preset.empty()) doors_steps(state, preset, true);
 }
 BENCHMARK(BM_DoorsStep)->DenseRange(0, 4)->Iterations(800)->Unit(benchmark::kMicrosecond);
 
 // The same for the two GRF presets with share_cliques: false (every robot
 // computes its whole clique alone): the ratio to BM_DoorsStep is what the
 // shared clique work saves.
-void BM_DoorsStepUnshared(benchmark::State& state) {
-  const std::string preset = kPresets[state.range(0)];
-  auto sim = doors_at(preset, 0.0, "doors", false);
-  int64_t steps = 0;
-  StepCounts counts;
-  for (auto _ : state) {
-    if (sim->time() >= 40.0) {
-      state.PauseTiming();
-      sim = doors_at(preset, 0.0, "doors", false);
-      state.ResumeTiming();
-    }
-    sim->step();
-    counts.add(*sim);
-    ++steps;
-  }
-  counts.report(state);
-  state.SetLabel(preset + " unshared");
-  state.counters["real_time_factor"] =
-      benchmark::Counter(static_cast<double>(steps) * sim->dt(), benchmark::Counter::kIsRate);
-}
+void BM_DoorsStepUnshared(benchmark::State& state) { doors_steps(state, kPresets[state.range(0)], false); }
 BENCHMARK(BM_DoorsStepUnshared)->DenseRange(0, 1)->Iterations(800)->Unit(benchmark::kMicrosecond);
 
 // A whole step of the scaling scene with N robots (grf_heuristic): the 100
@@ -147,20 +133,16 @@ void BM_ScaleStep(benchmark::State& state) {
   const LoadedScene s = load_scene(std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios/scale.yaml", o, registry());
   auto sim = std::make_unique<Simulation>(s, registry(), threads);
   while (sim->time() < 10.0 - 1e-9) sim->step();
-  int64_t steps = 0;
   StepCounts counts;
   for (auto _ : state) {
     sim->step();
     counts.add(*sim);
-    ++steps;
   }
-  counts.report(state);
+  counts.report(state, sim->dt());
   state.counters["robots"] = n;
   state.counters["threads"] = threads;
-  state.counters["s_per_robot_step"] =
-      benchmark::Counter(static_cast<double>(steps) * n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["real_time_factor"] =
-      benchmark::Counter(static_cast<double>(steps) * sim->dt(), benchmark::Counter::kIsRate);
+  state.counters["s_per_robot_step"] = benchmark::Counter(static_cast<double>(counts.steps) * n,
+                                                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ScaleStep)
     ->ArgsProduct({{8, 64, 256, 1000}, {1, 2}})

@@ -9,12 +9,13 @@ and optionally a realtime row. Prints a markdown table of means over the seeds.
   scripts/loss_table.py [--cli build/bin/gibbsflock] [--scene scenarios/doors.yaml] [--seeds 1-10]
       [--losses 0,0.05,0.1,0.2,0.3,0.5] [--realtime-seeds 1-3] [--realtime-rate 4] [--domain 60] [--out results/loss]
 """
-import argparse
 import json
 import os
 import subprocess
 import sys
 import time
+
+from table_common import cell, parser
 
 
 def seeds_of(text):
@@ -43,16 +44,12 @@ def load(d):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--cli", default="build/bin/gibbsflock")
-    ap.add_argument("--scene", default="scenarios/doors.yaml")
+    ap = parser(__doc__, "results/loss")
     ap.add_argument("--controller", default="grf_heuristic")
-    ap.add_argument("--seeds", default="1-10")
     ap.add_argument("--losses", default="0,0.05,0.1,0.2,0.3,0.5")
     ap.add_argument("--realtime-seeds", default="1-3", help="seeds of the realtime row at 10 %% loss (none: skip)")
     ap.add_argument("--realtime-rate", default="4")
     ap.add_argument("--domain", default="60")
-    ap.add_argument("--out", default="results/loss")
     args = ap.parse_args()
     seeds = seeds_of(args.seeds)
     losses = [float(x) for x in args.losses.split(",")]
@@ -123,11 +120,10 @@ def main():
             age = "%.3f" % (s("mean_age") / runs[0]["dt"])
         else:
             loss, hd, age = "–", "–", "0"
-        f = lambda v, fmt="%.3f": "–" if v is None else fmt % v
         print("| %s | %d/%d | %.0f %% | %d / %d / %d / %d | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             label, same, len(runs), 100 * mean(runs, lambda m: 1.0 if m["success"] else 0.0), ev[0], ev[1], ev[2], ev[3],
-            f(o("r_dev")), f(o("u_avg")), f(o("L_avg"), "%.2f"), f(o("r_inter_min")), f(o("r_dynamic_min")),
-            f(o("r_static_min")), loss, hd, age))
+            cell(o("r_dev")), cell(o("u_avg")), cell(o("L_avg"), "%.2f"), cell(o("r_inter_min")),
+            cell(o("r_dynamic_min")), cell(o("r_static_min")), loss, hd, age))
 
 
 if __name__ == "__main__":

@@ -8,11 +8,12 @@ r_dev, u_avg, L_avg and the smallest distances, per controller and setting.
   scripts/sensing_table.py [--cli build/bin/gibbsflock] [--scene scenarios/doors.yaml]
       [--controllers grf_heuristic,olfati_saber,vasarhelyi] [--seeds 1-10] [--out results/sensing]
 """
-import argparse
 import json
 import os
 import subprocess
 import sys
+
+from table_common import cell, parser
 
 # (label, --set overrides): each on top of the scene's own sensing section.
 SETTINGS = [
@@ -35,13 +36,9 @@ SETTINGS = [
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--cli", default="build/bin/gibbsflock")
-    ap.add_argument("--scene", default="scenarios/doors.yaml")
+    ap = parser(__doc__, "results/sensing")
     ap.add_argument("--controllers", default="grf_heuristic,olfati_saber,vasarhelyi")
-    ap.add_argument("--seeds", default="1-10")
     ap.add_argument("--threads", default="2")
-    ap.add_argument("--out", default="results/sensing")
     args = ap.parse_args()
 
     rows = []
@@ -69,13 +66,10 @@ def main():
             r = d["results"][c]
             ev = r["collision_events"]
             m = r["mean"]
-
-            def f(key, fmt="%.3f"):
-                v = m.get(key)
-                return "–" if v is None else fmt % v
             print("| %s | %s | %.0f %% | %d / %d / %d / %d | %s | %s | %s | %s | %s |" % (
                 label, c, 100 * r["success_rate"], ev["inter_robot"], ev["static"], ev["dynamic"], ev["arena"],
-                f("r_dev"), f("u_avg"), f("L_avg", "%.2f"), f("r_inter_min"), f("r_dynamic_min")))
+                cell(m.get("r_dev")), cell(m.get("u_avg")), cell(m.get("L_avg"), "%.2f"), cell(m.get("r_inter_min")),
+                cell(m.get("r_dynamic_min"))))
 
 
 if __name__ == "__main__":

@@ -7,6 +7,11 @@ add_library(gibbsflock_testing STATIC
   src/builders.cpp
   src/alloc_counter.cpp
   src/contracts.cpp
+  src/contracts_energy.cpp
+  src/contracts_sampler.cpp
+  src/contracts_obstacle.cpp
+  src/contracts_controller.cpp
+  src/contracts_params.cpp
   src/plugin_cases.cpp)
 add_library(gibbsflock::testing ALIAS gibbsflock_testing)
 set_target_properties(gibbsflock_testing PROPERTIES EXPORT_NAME testing POSITION_INDEPENDENT_CODE ON)

@@ -25,9 +25,8 @@ target_compile_definitions(gibbsflock_tuning PRIVATE
 
 # The command line's `tune` and `compare --tuned` (src/tune_command.cpp), linked into
 # gibbsflock by framework/cli.
-add_library(gibbsflock_tuning_cli STATIC src/tune_command.cpp)
-target_link_libraries(gibbsflock_tuning_cli PRIVATE gibbsflock_tuning gibbsflock_cli_support)
-gibbsflock_cli_commands(TARGET gibbsflock_tuning_cli FUNCTION gibbsflock::tuning::register_cli_commands)
+gibbsflock_cli_commands(TARGET gibbsflock_tuning_cli SOURCES src/tune_command.cpp LINK gibbsflock_tuning
+  FUNCTION gibbsflock::tuning::register_cli_commands)
 
 install(DIRECTORY spaces objectives DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/tuning)
 install(PROGRAMS plot_convergence.py DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/tuning)

@@ -184,6 +184,20 @@ bool run_program(const std::vector<std::string>& args) {
   return started && WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
+template <class E>
+bool is(const std::exception& e) {
+  return dynamic_cast<const E*>(&e) != nullptr;
+}
+
+// The exit code of an error (common.hpp's Exit).
+int exit_code(const std::exception& e) {
+  if (is<ConfigError>(e)) return kBadInput;
+  if (is<RunInterrupted>(e)) return kInterrupted;
+  if (is<PluginLoadError>(e)) return kPluginLoad;
+  if (is<OutputError>(e)) return kOutput;
+  return kRunFault;  // RunError, RunErrorInBatch and any other failure
+}
+
 }  // namespace
 
 int make_figures(const std::string& dir) {
@@ -210,20 +224,8 @@ int report(const std::exception& e, int code) {
 int run_guarded(const std::function<int()>& body) {
   try {
     return body();
-  } catch (const ConfigError& e) {
-    return report(e, kBadInput);
-  } catch (const RunInterrupted& e) {
-    return report(e, kInterrupted);
-  } catch (const PluginLoadError& e) {
-    return report(e, kPluginLoad);
-  } catch (const OutputError& e) {
-    return report(e, kOutput);
-  } catch (const RunError& e) {
-    return report(e, kRunFault);
-  } catch (const RunErrorInBatch& e) {
-    return report(e, kRunFault);
   } catch (const std::exception& e) {
-    return report(e, kRunFault);
+    return report(e, exit_code(e));
   }
 }
 

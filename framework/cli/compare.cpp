@@ -57,12 +57,8 @@ int run_compare(const CompareArgs& a, const Context& ctx) {
 }  // namespace
 
 Command compare_command() {
-  return Command{"compare", "run several controllers on the same scene and seeds, side by side", kOrderCompare,
-                 [](CLI::App& cmd) -> Action {
-                   auto args = std::make_shared<CompareArgs>();
-                   add_compare_options(cmd, *args);
-                   return [args](Context& ctx) { return run_compare(*args, ctx); };
-                 }};
+  return options_command<CompareArgs>("compare", "run several controllers on the same scene and seeds, side by side",
+                                      kOrderCompare, add_compare_options, run_compare);
 }
 
 }  // namespace gibbsflock::cli

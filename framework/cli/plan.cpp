@@ -34,30 +34,11 @@ void add_plan_options(CLI::App& plan, PlanArgs& a) {
   plan.add_flag("!--no-figures", a.figures, "skip the figure");
 }
 
-// reference_<group>.csv: t, p, v every dt up to t_end; `length` gets the path's length.
-std::string reference_csv(const Reference& reference, double dt, double t_end, double& length) {
-  std::string csv = "t,px,py,pz,vx,vy,vz\n";
-  length = 0.0;
-  Vec3 prev = reference.sample(0.0).p;
-  for (const auto& [t, x] : reference.tabulate(dt, t_end)) {
-    csv += format_double(t);
-    for (const Vec3* v : {&x.p, &x.v})
-      for (int a = 0; a < 3; ++a) {
-        csv += ',';
-        csv += format_double((*v)[a]);
-      }
-    csv += "\n";
-    length += (x.p - prev).norm();
-    prev = x.p;
-  }
-  return csv;
-}
-
 // Writes one group's reference; returns its plan.json entry.
 nlohmann::json write_reference(const Simulation& sim, const GroupRuntime& g, const std::string& out) {
   const double t_end = std::min(g.reference->end_time(), 1e5);
   double length = 0.0;
-  const std::string csv = reference_csv(*g.reference, sim.dt(), t_end, length);
+  const std::string csv = reference_csv(*g.reference, sim.dt(), t_end, &length);
   write_file_atomic((fs::path(out) / ("reference_" + g.name + ".csv")).string(), csv);
   std::cout << g.name << ": " << g.reference->type_name() << " reference, " << fmt(length, 2) << " m, ends at t = "
             << fmt(t_end, 1) << " s, built in " << fmt(g.reference_build_seconds, 3) << " s\n";
@@ -86,12 +67,9 @@ int run_plan(const PlanArgs& a, Registry& registry) {
 }  // namespace
 
 Command plan_command() {
-  return Command{"plan", "build each group's reference (e.g. OMPL through the openings) and write it", kOrderPlan,
-                 [](CLI::App& cmd) -> Action {
-                   auto args = std::make_shared<PlanArgs>();
-                   add_plan_options(cmd, *args);
-                   return [args](Context& ctx) { return run_plan(*args, ctx.registry); };
-                 }};
+  return options_command<PlanArgs>("plan", "build each group's reference (e.g. OMPL through the openings) and write it",
+                                   kOrderPlan, add_plan_options,
+                                   [](const PlanArgs& a, Context& ctx) { return run_plan(a, ctx.registry); });
 }
 
 }  // namespace gibbsflock::cli

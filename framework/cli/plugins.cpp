@@ -44,11 +44,10 @@ int describe_plugins(const Registry& reg, const std::string& only) {
 }  // namespace
 
 Command plugins_command() {
-  return Command{"plugins", "list the plugins found, with their parameters", kOrderPlugins, [](CLI::App& cmd) -> Action {
-                   auto describe = std::make_shared<std::string>();
-                   cmd.add_option("--describe", *describe, "show one plugin type only");
-                   return [describe](Context& ctx) { return describe_plugins(ctx.registry, *describe); };
-                 }};
+  return options_command<std::string>(
+      "plugins", "list the plugins found, with their parameters", kOrderPlugins,
+      [](CLI::App& cmd, std::string& only) { cmd.add_option("--describe", only, "show one plugin type only"); },
+      [](const std::string& only, Context& ctx) { return describe_plugins(ctx.registry, only); });
 }
 
 }  // namespace gibbsflock::cli

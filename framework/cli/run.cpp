@@ -75,15 +75,11 @@ int run_one(const RunArgs& a, Registry& registry) {
 }  // namespace
 
 Command run_command() {
-  return Command{"run", "run a scene and write metrics.json, trajectory.csv and config.yaml", kOrderRun,
-                 [](CLI::App& cmd) -> Action {
-                   auto args = std::make_shared<RunArgs>();
-                   add_run_options(cmd, *args);
-                   return [args](Context& ctx) {
-                     check_run_args(*args);
-                     return args->sweep.sweep.empty() ? run_one(*args, ctx.registry) : run_sweep(*args, ctx.registry);
-                   };
-                 }};
+  return options_command<RunArgs>("run", "run a scene and write metrics.json, trajectory.csv and config.yaml", kOrderRun,
+                                  add_run_options, [](const RunArgs& a, Context& ctx) {
+                                    check_run_args(a);
+                                    return a.sweep.sweep.empty() ? run_one(a, ctx.registry) : run_sweep(a, ctx.registry);
+                                  });
 }
 
 }  // namespace gibbsflock::cli

@@ -32,12 +32,10 @@ int run_validate(const SceneArgs& a, Registry& registry) {
 }  // namespace
 
 Command validate_command() {
-  return Command{"validate", "check a scene (or a controller preset) without running it", kOrderValidate,
-                 [](CLI::App& cmd) -> Action {
-                   auto args = std::make_shared<SceneArgs>();
-                   add_scene_args(&cmd, *args);
-                   return [args](Context& ctx) { return run_validate(*args, ctx.registry); };
-                 }};
+  return options_command<SceneArgs>(
+      "validate", "check a scene (or a controller preset) without running it", kOrderValidate,
+      [](CLI::App& cmd, SceneArgs& a) { add_scene_args(&cmd, a); },
+      [](const SceneArgs& a, Context& ctx) { return run_validate(a, ctx.registry); });
 }
 
 }  // namespace gibbsflock::cli

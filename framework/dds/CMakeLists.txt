@@ -20,8 +20,7 @@ target_compile_definitions(gibbsflock_dds PRIVATE
   GIBBSFLOCK_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gibbsflock")
 
 # The command line's sim, node and launch (src/cli.cpp), linked into gibbsflock by framework/cli.
-add_library(gibbsflock_dds_cli STATIC src/cli.cpp)
-target_link_libraries(gibbsflock_dds_cli PRIVATE gibbsflock_dds gibbsflock_cli_support)
-gibbsflock_cli_commands(TARGET gibbsflock_dds_cli FUNCTION gibbsflock::dds::register_cli_commands)
+gibbsflock_cli_commands(TARGET gibbsflock_dds_cli SOURCES src/cli.cpp LINK gibbsflock_dds
+  FUNCTION gibbsflock::dds::register_cli_commands)
 
 install(FILES loopback.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/dds)

@@ -14,10 +14,6 @@ CommandSource::~CommandSource() = default;
 StepObserver::~StepObserver() = default;
 CommandTransport::~CommandTransport() = default;
 
-namespace {
-bool finite(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
-}  // namespace
-
 std::string robot_at(const GroupRuntime& g, int robot, int64_t step, double t) {
   std::ostringstream os;
   os << "group " << g.name << ", robot " << robot << " (#" << (robot - g.first) << " of the group), step " << step
@@ -40,7 +36,7 @@ void InProcessControllers::commands(Simulation& sim, const CommandBatch& out) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       out.u[ui] = controllers_[ui]->compute(obs, out.reports[ui]);
-      if (!finite(out.u[ui])) out.errors[ui] = "returned a non-finite control";
+      if (!out.u[ui].allFinite()) out.errors[ui] = "returned a non-finite control";
     } catch (const std::exception& e) {
       out.errors[ui] = std::string("threw: ") + e.what();
     } catch (...) {
@@ -59,7 +55,7 @@ void TransportCommands::commands(Simulation& sim, const CommandBatch& out) {
   }
   transport_.commands(sim, out.u, out.reports, out.compute_seconds);
   for (size_t i = 0; i < out.u.size(); ++i)
-    if (!finite(out.u[i])) out.errors[i] = "returned a non-finite control";
+    if (!out.u[i].allFinite()) out.errors[i] = "returned a non-finite control";
 }
 
 ControlBudget::ControlBudget(const SceneRuntime& scene, MetricsAccumulator& metrics)

@@ -149,8 +149,6 @@ Override parse_override(const std::string& text) {
   return Override{text.substr(0, eq), text.substr(eq + 1)};
 }
 
-namespace {
-
 std::vector<std::string> split_path(const std::string& p) {
   std::vector<std::string> parts;
   std::string cur;
@@ -165,6 +163,8 @@ std::vector<std::string> split_path(const std::string& p) {
   parts.push_back(cur);
   return parts;
 }
+
+namespace {
 
 std::string element_label(const ConfigNode& item) {
   if (!item.is_map()) return "";

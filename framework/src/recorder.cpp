@@ -67,7 +67,7 @@ void state_row(CsvWriter& csv, const RobotState& s, const Vec3& u_cmd, const Vec
 }  // namespace
 
 TrajectoryRecorder::TrajectoryRecorder(const std::string& path, int64_t record_every)
-    : csv_(path, "t,group,id,px,py,pz,vx,vy,vz,ux_cmd,uy_cmd,uz_cmd,ux,uy,uz"), every_(record_every) {}
+    : CsvRecorder(path, "t,group,id,px,py,pz,vx,vy,vz,ux_cmd,uy_cmd,uz_cmd,ux,uy,uz", record_every) {}
 
 void TrajectoryRecorder::on_step(const Simulation& sim, const StepView& step) {
   if (step.step % every_ != 0) return;
@@ -86,8 +86,8 @@ void TrajectoryRecorder::on_finish(const Simulation& sim, std::span<const RobotS
 }
 
 DistanceRecorder::DistanceRecorder(const std::string& path, int64_t record_every)
-    : csv_(path, "t,group,id,nearest_neighbour,static_clearance,nearest_other_robot,moving_clearance"),
-      every_(record_every) {}
+    : CsvRecorder(path, "t,group,id,nearest_neighbour,static_clearance,nearest_other_robot,moving_clearance",
+                  record_every) {}
 
 void DistanceRecorder::rows(const Simulation& sim, double t, std::span<const RobotState> states, const Perception& truth) {
   auto value = [&](double d) {

@@ -11,44 +11,122 @@ namespace gibbsflock {
 namespace {
 using nlohmann::json;
 
-// JSON has no infinity: a distance never observed is written as null.
-json dist(double d) { return std::isfinite(d) ? json(d) : json(nullptr); }
-json optional(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 json vec(const Vec3& v) { return json{v.x(), v.y(), v.z()}; }
 
-json robot_json(const RobotResult& r) {
-  return json{{"id", r.id},
-              {"group", r.group},
-              {"L", r.L},
-              {"u_avg", r.u_avg},
-              {"u_avg_applied", r.u_avg_applied},
-              {"r_min", dist(r.r_min)},
-              {"r_inter_min", dist(r.r_inter_min)},
-              {"r_static_min", dist(r.r_static_min)},
-              {"r_dynamic_min", dist(r.r_dynamic_min)},
-              {"final_goal_distance", r.final_goal_distance}};
+// Each result's fields are named once, as key/value pairs in a `*_fields(io, r)` function that
+// both directions walk: Writer puts them into a JSON object, Reader takes them out of one, so
+// that metrics.json and its reader cannot drift apart. JSON has no infinity: a distance never
+// observed (dist) is null, and so is an optional number without a value (opt).
+template <class D>
+struct Dist {
+  D& value;  // double, or const double when written
+};
+template <class O>
+struct Opt {
+  O& value;  // std::optional<double>, const when written
+};
+template <class D>
+Dist<D> dist(D& d) {
+  return {d};
+}
+template <class O>
+Opt<O> opt(O& o) {
+  return {o};
 }
 
-json group_json(const GroupResult& g) {
-  return json{{"count", g.count},
-              {"controller", g.controller},
-              {"r_dev", g.r_dev},
-              {"r_dev_centroid", g.r_dev_centroid},
-              {"u_avg", g.u_avg},
-              {"u_avg_applied", g.u_avg_applied},
-              {"L_avg", g.L_avg},
-              {"r_static_min", dist(g.r_static_min)},
-              {"r_dynamic_min", dist(g.r_dynamic_min)},
-              {"r_inter_min", dist(g.r_inter_min)},
-              {"steady_nn_distance", optional(g.steady_nn_distance)},
-              {"steady_samples", g.steady_samples},
-              {"final_centroid_goal_distance", g.final_centroid_goal_distance},
-              {"final_max_robot_goal_distance", g.final_max_robot_goal_distance},
-              {"time_to_goal", optional(g.time_to_goal)},
-              {"at_goal", g.at_goal},
-              {"reference_type", g.reference_type},
-              {"reference_build_seconds", g.reference_build_seconds}};
+struct Writer {
+  json& j;
+  template <class T>
+  void field(const char* key, const T& v) {
+    j[key] = v;
+  }
+  void field(const char* key, Dist<const double> d) { j[key] = std::isfinite(d.value) ? json(d.value) : json(nullptr); }
+  void field(const char* key, Opt<const std::optional<double>> o) { j[key] = o.value ? json(*o.value) : json(nullptr); }
+  template <class T, class... Rest>
+  void operator()(const char* key, const T& v, const Rest&... rest) {
+    field(key, v);
+    if constexpr (sizeof...(Rest) > 0) (*this)(rest...);
+  }
+};
+
+struct Reader {
+  const json& j;
+  template <class T>
+  void field(const char* key, T& v) {
+    v = j.at(key).get<T>();
+  }
+  void field(const char* key, Dist<double> d) {
+    const json& v = j.at(key);
+    d.value = v.is_number() ? v.get<double>() : kNever;
+  }
+  void field(const char* key, Opt<std::optional<double>> o) {
+    const json& v = j.at(key);
+    o.value = v.is_number() ? std::optional<double>(v.get<double>()) : std::nullopt;
+  }
+  template <class T, class... Rest>
+  void operator()(const char* key, T&& v, Rest&&... rest) {
+    field(key, v);
+    if constexpr (sizeof...(Rest) > 0) (*this)(std::forward<Rest>(rest)...);
+  }
+};
+
+// The object of `r`'s fields.
+template <class R, class Fields>
+json object_of(const R& r, const Fields& fields) {
+  json j = json::object();
+  Writer w{j};
+  fields(w, r);
+  return j;
 }
+
+// Every `*_fields(io, r)` gets a Writer and a const result, or a Reader and a result to fill.
+const auto robot_fields = [](auto& io, auto& r) {
+  io("id", r.id, "group", r.group, "L", r.L, "u_avg", r.u_avg, "u_avg_applied", r.u_avg_applied,
+     "r_min", dist(r.r_min), "r_inter_min", dist(r.r_inter_min), "r_static_min", dist(r.r_static_min),
+     "r_dynamic_min", dist(r.r_dynamic_min), "final_goal_distance", r.final_goal_distance);
+};
+
+// The group's name is its key in "groups".
+const auto group_fields = [](auto& io, auto& g) {
+  io("count", g.count, "controller", g.controller, "r_dev", g.r_dev, "r_dev_centroid", g.r_dev_centroid,
+     "u_avg", g.u_avg, "u_avg_applied", g.u_avg_applied, "L_avg", g.L_avg,
+     "r_static_min", dist(g.r_static_min), "r_dynamic_min", dist(g.r_dynamic_min),
+     "r_inter_min", dist(g.r_inter_min), "steady_nn_distance", opt(g.steady_nn_distance),
+     "steady_samples", g.steady_samples, "final_centroid_goal_distance", g.final_centroid_goal_distance,
+     "final_max_robot_goal_distance", g.final_max_robot_goal_distance, "time_to_goal", opt(g.time_to_goal),
+     "at_goal", g.at_goal, "reference_type", g.reference_type, "reference_build_seconds", g.reference_build_seconds);
+};
+
+const auto overall_fields = [](auto& io, auto& o) {
+  io("r_dev", o.r_dev, "u_avg", o.u_avg, "u_avg_applied", o.u_avg_applied, "L_avg", o.L_avg,
+     "r_static_min", dist(o.r_static_min), "r_dynamic_min", dist(o.r_dynamic_min),
+     "r_inter_min", dist(o.r_inter_min), "r_min", dist(o.r_min));
+};
+
+const auto controller_fields = [](auto& io, auto& c) {
+  io("candidates_per_robot_step", c.candidates_per_robot_step, "iterations_per_robot_step",
+     c.iterations_per_robot_step, "energy_evaluations_per_robot_step", c.energy_evaluations_per_robot_step,
+     "reused_evaluation_share", c.reused_evaluation_share, "max_iterations", c.max_iterations);
+};
+
+// Without the note and the control budget (written only when there is one).
+const auto timing_fields = [](auto& io, auto& t) {
+  io("t_cal_avg", t.t_cal_avg, "t_cal_per_robot_avg", t.t_cal_per_robot_avg, "control_wall_per_step",
+     t.control_wall_per_step, "wall_time", t.wall_time, "real_time_factor", t.real_time_factor, "threads", t.threads);
+};
+
+// Without what is derived: the delay in seconds, the loss rate and the mean age.
+const auto sensing_fields = [](auto& io, auto& s) {
+  io("position_noise", s.options.position_noise, "velocity_noise", s.options.velocity_noise, "packet_loss",
+     s.options.packet_loss, "max_age", s.options.max_age, "extrapolate", s.options.extrapolate, "obstacle_noise",
+     s.options.obstacle_noise, "states_heard", s.stats.heard, "states_lost", s.stats.lost, "states_held",
+     s.stats.held, "states_dropped", s.stats.dropped, "max_age_seen", s.stats.max_age);
+};
+
+// The run's own figures, before its robots and groups.
+const auto run_fields = [](auto& io, auto& m) {
+  io("scene", m.scene, "seed", m.seed, "dt", m.dt, "steps", m.steps, "simulated_time", m.simulated_time);
+};
 
 json collisions_json(const RunMetrics& m) {
   json col;
@@ -56,7 +134,7 @@ json collisions_json(const RunMetrics& m) {
     json c{{"robot_steps", r.robot_steps}, {"events", r.events}};
     if (r.threshold) {
       c["threshold"] = *r.threshold;
-      c["min_distance"] = dist(r.min_distance);
+      Writer{c}("min_distance", dist(r.min_distance));
     }
     col[r.name] = c;
   }
@@ -65,34 +143,19 @@ json collisions_json(const RunMetrics& m) {
 }
 
 json sensing_json(const SensingResult& s, double dt) {
+  json j = object_of(s, sensing_fields);
   const SensingStats& st = s.stats;
   const int64_t used = st.heard + st.held;
-  return json{{"position_noise", s.options.position_noise},
-              {"velocity_noise", s.options.velocity_noise},
-              {"delay", s.options.delay_steps * dt},
-              {"packet_loss", s.options.packet_loss},
-              {"states_heard", st.heard},
-              {"states_lost", st.lost},
-              {"states_held", st.held},
-              {"states_dropped", st.dropped},
-              {"loss_rate", st.heard + st.lost > 0
-                                ? static_cast<double>(st.lost) / static_cast<double>(st.heard + st.lost)
-                                : 0.0},
-              {"mean_age", used > 0 ? st.sum_age / static_cast<double>(used) : 0.0},
-              {"max_age", s.options.max_age},
-              {"extrapolate", s.options.extrapolate},
-              {"obstacle_noise", s.options.obstacle_noise},
-              {"max_age_seen", st.max_age}};
+  j["delay"] = s.options.delay_steps * dt;
+  j["loss_rate"] =
+      st.heard + st.lost > 0 ? static_cast<double>(st.lost) / static_cast<double>(st.heard + st.lost) : 0.0;
+  j["mean_age"] = used > 0 ? st.sum_age / static_cast<double>(used) : 0.0;
+  return j;
 }
 
 json timing_json(const TimingResult& t) {
-  json tm{{"note", "wall-clock figures vary between runs; everything else is deterministic"},
-          {"t_cal_avg", t.t_cal_avg},
-          {"t_cal_per_robot_avg", t.t_cal_per_robot_avg},
-          {"control_wall_per_step", t.control_wall_per_step},
-          {"wall_time", t.wall_time},
-          {"real_time_factor", t.real_time_factor},
-          {"threads", t.threads}};
+  json tm = object_of(t, timing_fields);
+  tm["note"] = "wall-clock figures vary between runs; everything else is deterministic";
   if (t.control_budget) {
     tm["control_budget"] = *t.control_budget;
     tm["over_budget_robot_steps"] = t.over_budget_robot_steps;
@@ -103,36 +166,18 @@ json timing_json(const TimingResult& t) {
 }  // namespace
 
 std::string to_json(const RunMetrics& m) {
-  json j;
+  json j = object_of(m, run_fields);
   j["schema"] = m.schema;
-  j["scene"] = m.scene;
-  j["seed"] = m.seed;
-  j["dt"] = m.dt;
-  j["steps"] = m.steps;
-  j["simulated_time"] = m.simulated_time;
   j["robots"] = json::array();
-  for (const RobotResult& r : m.robots) j["robots"].push_back(robot_json(r));
+  for (const RobotResult& r : m.robots) j["robots"].push_back(object_of(r, robot_fields));
   json groups = json::object();
-  for (const GroupResult& g : m.groups) groups[g.name] = group_json(g);
+  for (const GroupResult& g : m.groups) groups[g.name] = object_of(g, group_fields);
   j["groups"] = groups;
-  const OverallResult& o = m.overall;
-  j["overall"] = json{{"r_dev", o.r_dev},
-                      {"u_avg", o.u_avg},
-                      {"u_avg_applied", o.u_avg_applied},
-                      {"L_avg", o.L_avg},
-                      {"r_static_min", dist(o.r_static_min)},
-                      {"r_dynamic_min", dist(o.r_dynamic_min)},
-                      {"r_inter_min", dist(o.r_inter_min)},
-                      {"r_min", dist(o.r_min)}};
+  j["overall"] = object_of(m.overall, overall_fields);
   j["collisions"] = collisions_json(m);
   j["collision_events"] = m.collision_events;
   j["success"] = m.success;
-  const ControllerStats& cs = m.controller_stats;
-  j["controller_stats"] = json{{"candidates_per_robot_step", cs.candidates_per_robot_step},
-                               {"iterations_per_robot_step", cs.iterations_per_robot_step},
-                               {"energy_evaluations_per_robot_step", cs.energy_evaluations_per_robot_step},
-                               {"reused_evaluation_share", cs.reused_evaluation_share},
-                               {"max_iterations", cs.max_iterations}};
+  j["controller_stats"] = object_of(m.controller_stats, controller_fields);
   if (m.sensing) j["sensing"] = sensing_json(*m.sensing, m.dt);
   j["timing"] = timing_json(m.timing);
   if (!m.transport_name.empty())
@@ -141,102 +186,56 @@ std::string to_json(const RunMetrics& m) {
 }
 
 namespace {
-double dist_of(const json& v) { return v.is_number() ? v.get<double>() : kNever; }
-std::optional<double> optional_of(const json& v) {
-  return v.is_number() ? std::optional<double>(v.get<double>()) : std::nullopt;
+
+// A fresh R with its fields read out of `j`.
+template <class R, class Fields>
+R result_of(const json& j, const Fields& fields) {
+  R r;
+  Reader rd{j};
+  fields(rd, r);
+  return r;
 }
 
-RobotResult robot_of(const json& r) {
-  RobotResult o;
-  o.id = r.at("id").get<int>();
-  o.group = r.at("group").get<std::string>();
-  o.L = r.at("L").get<double>();
-  o.u_avg = r.at("u_avg").get<double>();
-  o.u_avg_applied = r.at("u_avg_applied").get<double>();
-  o.r_min = dist_of(r.at("r_min"));
-  o.r_inter_min = dist_of(r.at("r_inter_min"));
-  o.r_static_min = dist_of(r.at("r_static_min"));
-  o.r_dynamic_min = dist_of(r.at("r_dynamic_min"));
-  o.final_goal_distance = r.at("final_goal_distance").get<double>();
-  return o;
-}
-
-GroupResult group_of(const std::string& name, const json& g) {
-  GroupResult o;
-  o.name = name;
-  o.count = g.at("count").get<int>();
-  o.controller = g.at("controller").get<std::string>();
-  o.r_dev = g.at("r_dev").get<double>();
-  o.r_dev_centroid = g.at("r_dev_centroid").get<double>();
-  o.u_avg = g.at("u_avg").get<double>();
-  o.u_avg_applied = g.at("u_avg_applied").get<double>();
-  o.L_avg = g.at("L_avg").get<double>();
-  o.r_static_min = dist_of(g.at("r_static_min"));
-  o.r_dynamic_min = dist_of(g.at("r_dynamic_min"));
-  o.r_inter_min = dist_of(g.at("r_inter_min"));
-  o.steady_nn_distance = optional_of(g.at("steady_nn_distance"));
-  o.steady_samples = g.at("steady_samples").get<int64_t>();
-  o.final_centroid_goal_distance = g.at("final_centroid_goal_distance").get<double>();
-  o.final_max_robot_goal_distance = g.at("final_max_robot_goal_distance").get<double>();
-  o.time_to_goal = optional_of(g.at("time_to_goal"));
-  o.at_goal = g.at("at_goal").get<bool>();
-  o.reference_type = g.at("reference_type").get<std::string>();
-  o.reference_build_seconds = g.at("reference_build_seconds").get<double>();
-  return o;
-}
-
-void rest_of(const json& j, RunMetrics& m) {
+void collisions_of(const json& j, RunMetrics& m) {
   const json& col = j.at("collisions");
   for (RuleResult& r : m.collisions) {
     const json& c = col.at(r.name);
-    r.robot_steps = c.at("robot_steps").get<int64_t>();
-    r.events = c.at("events").get<int64_t>();
-    r.threshold = c.contains("threshold") ? optional_of(c["threshold"]) : std::nullopt;
-    r.min_distance = c.contains("min_distance") ? dist_of(c["min_distance"]) : kNever;
+    Reader rd{c};
+    rd("robot_steps", r.robot_steps, "events", r.events);
+    r.threshold = std::nullopt;
+    r.min_distance = kNever;
+    if (c.contains("threshold")) rd("threshold", opt(r.threshold));
+    if (c.contains("min_distance")) rd("min_distance", dist(r.min_distance));
   }
-  m.collision_events = j.at("collision_events").get<int64_t>();
-  m.success = j.at("success").get<bool>();
-  const json& cs = j.at("controller_stats");
-  m.controller_stats = ControllerStats{cs.at("candidates_per_robot_step").get<double>(),
-                                       cs.at("iterations_per_robot_step").get<double>(),
-                                       cs.at("energy_evaluations_per_robot_step").get<double>(),
-                                       cs.at("reused_evaluation_share").get<double>(),
-                                       cs.at("max_iterations").get<int64_t>()};
-  const json& tm = j.at("timing");
-  TimingResult& t = m.timing;
-  t.t_cal_avg = tm.at("t_cal_avg").get<double>();
-  t.t_cal_per_robot_avg = tm.at("t_cal_per_robot_avg").get<double>();
-  t.control_wall_per_step = tm.at("control_wall_per_step").get<double>();
-  t.wall_time = tm.at("wall_time").get<double>();
-  t.real_time_factor = tm.at("real_time_factor").get<double>();
-  t.threads = tm.at("threads").get<int>();
+}
+
+void timing_of(const json& tm, TimingResult& t) {
+  t = result_of<TimingResult>(tm, timing_fields);
   if (tm.contains("control_budget")) {
     t.control_budget = tm["control_budget"].get<double>();
     t.over_budget_robot_steps = tm.at("over_budget_robot_steps").get<int64_t>();
   }
+}
+
+SensingResult sensing_of(const json& se, double dt) {
+  SensingResult r = result_of<SensingResult>(se, sensing_fields);
+  r.options.delay_steps = static_cast<int>(std::lround(se.at("delay").get<double>() / dt));
+  r.stats.sum_age = se.at("mean_age").get<double>() * static_cast<double>(r.stats.heard + r.stats.held);
+  return r;
+}
+
+void rest_of(const json& j, RunMetrics& m) {
+  collisions_of(j, m);
+  m.collision_events = j.at("collision_events").get<int64_t>();
+  m.success = j.at("success").get<bool>();
+  m.controller_stats = result_of<ControllerStats>(j.at("controller_stats"), controller_fields);
+  timing_of(j.at("timing"), m.timing);
   if (j.contains("transport")) {
     m.transport_name = j["transport"].value("name", std::string("transport"));
     m.transport_json = j["transport"].dump();
   }
 }
 
-void sensing_of(const json& se, RunMetrics& m, double dt) {
-  SensingResult r;
-  r.options.position_noise = se.at("position_noise").get<double>();
-  r.options.velocity_noise = se.at("velocity_noise").get<double>();
-  r.options.delay_steps = static_cast<int>(std::lround(se.at("delay").get<double>() / dt));
-  r.options.packet_loss = se.at("packet_loss").get<double>();
-  r.options.max_age = se.at("max_age").get<double>();
-  r.options.extrapolate = se.at("extrapolate").get<bool>();
-  r.options.obstacle_noise = se.at("obstacle_noise").get<bool>();
-  r.stats.heard = se.at("states_heard").get<int64_t>();
-  r.stats.lost = se.at("states_lost").get<int64_t>();
-  r.stats.held = se.at("states_held").get<int64_t>();
-  r.stats.dropped = se.at("states_dropped").get<int64_t>();
-  r.stats.max_age = se.at("max_age_seen").get<double>();
-  r.stats.sum_age = se.at("mean_age").get<double>() * static_cast<double>(r.stats.heard + r.stats.held);
-  m.sensing = r;
-}
 }  // namespace
 
 RunMetrics metrics_from_json(const std::string& text, const std::string& origin) {
@@ -248,20 +247,16 @@ RunMetrics metrics_from_json(const std::string& text, const std::string& origin)
                                std::to_string(kResultsSchema) + ")");
     RunMetrics m;
     m.schema = schema;
-    m.scene = j.at("scene").get<std::string>();
-    m.seed = j.at("seed").get<uint64_t>();
-    m.dt = j.at("dt").get<double>();
-    m.steps = j.at("steps").get<int64_t>();
-    m.simulated_time = j.at("simulated_time").get<double>();
-    for (const json& r : j.at("robots")) m.robots.push_back(robot_of(r));
-    for (const auto& [name, g] : j.at("groups").items()) m.groups.push_back(group_of(name, g));
-    const json& o = j.at("overall");
-    m.overall = OverallResult{o.at("r_dev").get<double>(),  o.at("u_avg").get<double>(),
-                              o.at("u_avg_applied").get<double>(), o.at("L_avg").get<double>(),
-                              dist_of(o.at("r_static_min")), dist_of(o.at("r_dynamic_min")),
-                              dist_of(o.at("r_inter_min")),  dist_of(o.at("r_min"))};
+    Reader top{j};
+    run_fields(top, m);
+    for (const json& r : j.at("robots")) m.robots.push_back(result_of<RobotResult>(r, robot_fields));
+    for (const auto& [name, g] : j.at("groups").items()) {
+      m.groups.push_back(result_of<GroupResult>(g, group_fields));
+      m.groups.back().name = name;
+    }
+    m.overall = result_of<OverallResult>(j.at("overall"), overall_fields);
     rest_of(j, m);
-    if (j.contains("sensing")) sensing_of(j["sensing"], m, m.dt);
+    if (j.contains("sensing")) m.sensing = sensing_of(j["sensing"], m.dt);
     return m;
   } catch (const std::exception& e) {
     throw std::runtime_error(origin + ": not a gibbsflock metrics.json: " + e.what());

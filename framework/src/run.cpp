@@ -12,6 +12,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 
 #include "gibbsflock/interrupt.hpp"
 #include "gibbsflock/simulator.hpp"
@@ -34,20 +35,6 @@ constexpr size_t kStatusReserve = 64 * 1024;
 // most of them 17 significant digits in flight) and distances.csv. A lower bound, so a run that
 // would fit is never refused.
 constexpr uint64_t kMinBytesPerRobotRow = 100 + 30;
-
-std::string reference_csv(const Reference& ref, double dt, double t_end) {
-  std::string csv = "t,px,py,pz,vx,vy,vz\n";
-  for (const auto& [t, s] : ref.tabulate(dt, t_end)) {
-    csv += format_double(t);
-    for (const Vec3* v : {&s.p, &s.v})
-      for (int a = 0; a < 3; ++a) {
-        csv += ',';
-        csv += format_double((*v)[a]);
-      }
-    csv += "\n";
-  }
-  return csv;
-}
 
 std::string gigabytes(uint64_t bytes) {
   char buf[64];
@@ -154,6 +141,24 @@ void check_recording_fits(const LoadedScene& scene, const std::string& dir) {
 
 }  // namespace
 
+std::string reference_csv(const Reference& ref, double dt, double t_end, double* length) {
+  std::string csv = "t,px,py,pz,vx,vy,vz\n";
+  if (length) *length = 0.0;
+  Vec3 prev = length ? ref.sample(0.0).p : Vec3::Zero();
+  for (const auto& [t, s] : ref.tabulate(dt, t_end)) {
+    csv += format_double(t);
+    for (const Vec3* v : {&s.p, &s.v})
+      for (int a = 0; a < 3; ++a) {
+        csv += ',';
+        csv += format_double((*v)[a]);
+      }
+    csv += "\n";
+    if (length) *length += (s.p - prev).norm();
+    prev = s.p;
+  }
+  return csv;
+}
+
 void write_file_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   std::error_code ec;
@@ -170,6 +175,13 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   }
   fs::rename(tmp, path, ec);
   if (ec) throw OutputError("cannot write " + path + ": " + ec.message());
+}
+
+std::string read_file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 void prepare_output_dir(const std::string& dir, bool force) {

@@ -3,27 +3,23 @@
 #include <chrono>
 #include <cmath>
 
+#include "gibbsflock/splitmix.hpp"
 #include "gibbsflock/static_world.hpp"
 
 namespace gibbsflock {
 
 namespace {
 
-// Deterministic uniform draws in [0, 1) that do not depend on the standard
-// library's distribution implementation (splitmix64).
+// Deterministic uniform draws in [0, 1): a splitmix64 stream.
 struct SplitMix {
   uint64_t s;
   explicit SplitMix(uint64_t seed) : s(seed) {}
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
+  double uniform() {
+    const uint64_t z = splitmix64(s);
+    s += kSplitMixGamma;
+    return unit_double(z);
   }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 };
-
-bool finite(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
 
 // A square lattice in the horizontal plane, centred on the start point, with seeded jitter.
 void start_lattice(const Params& g, const GroupRuntime& rt, uint64_t seed, int group_index,
@@ -215,7 +211,7 @@ void SceneRuntime::moving_obstacles(double t, std::vector<BetaPoint>& out) const
       BetaPoint& b = out[static_cast<size_t>(dynamic_offset_[k] + j)];
       b.dynamic = true;
       b.source = static_cast<int32_t>(k);
-      if (!finite(b.p) || !finite(b.v) || !std::isfinite(b.radius))
+      if (!b.p.allFinite() || !b.v.allFinite() || !std::isfinite(b.radius))
         throw RunError("obstacle source '" + sources_[k]->instance_name() + "' returned a non-finite state at t = " +
                        std::to_string(t) + " s");
     }

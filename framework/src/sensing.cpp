@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "gibbsflock/perception.hpp"
 #include "gibbsflock/scene_runtime.hpp"
@@ -26,15 +25,7 @@ SensingOptions SensingOptions::from(const Params& s, double dt) {
   o.max_age = real("max_age", o.max_age);
   o.obstacle_noise = flag("obstacle_noise", o.obstacle_noise);
   o.extrapolate = flag("extrapolate", o.extrapolate);
-  const double delay = real("delay", 0.0);
-  const double steps = delay / dt;
-  if (std::abs(steps - std::round(steps)) > 1e-6) {
-    std::ostringstream msg;
-    msg << "delay (" << delay << " s) must be a multiple of time.dt (" << dt << " s): robots hear states once per step";
-    s.fail("delay", msg.str());
-  }
-  if (std::round(steps) > 10000) s.fail("delay", "delay is more than 10000 steps; the history would not fit");
-  o.delay_steps = static_cast<int>(std::lround(steps));
+  o.delay_steps = delay_in_steps(s, real("delay", 0.0), dt);
   return o;
 }
 

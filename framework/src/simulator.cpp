@@ -8,10 +8,6 @@
 
 namespace gibbsflock {
 
-namespace {
-bool finite(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
-}  // namespace
-
 Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int threads)
     : Simulation(scene, registry, SimulationOptions{threads, nullptr}) {}
 
@@ -154,7 +150,7 @@ void Simulation::integrate() {
     u_applied_[ui] = s.u_applied;
     u_prev_[ui] = s.u_applied;
     next_states_[ui] = s.next;
-    if (!finite(s.next.p) || !finite(s.next.v))
+    if (!s.next.p.allFinite() || !s.next.v.allFinite())
       throw RunError("state became non-finite (" + robot_at(scene_->group_of_robot(i), i, step_ + 1, time() + dt()) + ")");
   }
 }

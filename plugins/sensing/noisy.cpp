@@ -13,7 +13,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <vector>
 
 #include "gibbsflock/sensing_model.hpp"
@@ -56,15 +55,7 @@ class NoisySensing final : public SensingModel {
     max_age_ = p.get_double("max_age");
     obstacle_noise_ = p.get_bool("obstacle_noise");
     extrapolate_ = p.get_bool("extrapolate");
-    const double delay = p.get_double("delay");
-    const double steps = delay / dt_;
-    if (std::abs(steps - std::round(steps)) > 1e-6) {
-      std::ostringstream msg;
-      msg << "delay (" << delay << " s) must be a multiple of time.dt (" << dt_ << " s): robots hear states once per step";
-      p.fail("delay", msg.str());
-    }
-    if (std::round(steps) > 10000) p.fail("delay", "delay is more than 10000 steps; the history would not fit");
-    delay_ = static_cast<int>(std::lround(steps));
+    delay_ = delay_in_steps(p, p.get_double("delay"), dt_);
     const int64_t history = static_cast<int64_t>(scene.robot_count) * (delay_ + 1);
     if (history > kMaxDelayHistory)
       p.fail("delay", "the delay history would hold " + std::to_string(history) +

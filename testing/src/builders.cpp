@@ -21,38 +21,19 @@ SceneInfo default_scene() {
 double LineReference::end_time() const { return std::numeric_limits<double>::infinity(); }
 
 Agent agent(int id, const Vec3& p, const Vec3& v, std::span<const BetaPoint> obstacles, const Vec3& u_prev) {
-  Agent a;
-  a.id = id;
-  a.state = RobotState{p, v};
-  a.u_prev = u_prev;
-  a.obstacles = obstacles;
-  return a;
+  return Agent{.id = id, .state = RobotState{p, v}, .u_prev = u_prev, .obstacles = obstacles};
 }
 
 BetaPoint static_point(const Vec3& p, int32_t source) {
-  BetaPoint b;
-  b.p = p;
-  b.source = source;
-  return b;
+  return BetaPoint{.p = p, .source = source};
 }
 
 BetaPoint sphere(const Vec3& center, double radius, const Vec3& v, int32_t source) {
-  BetaPoint b;
-  b.p = center;
-  b.v = v;
-  b.radius = radius;
-  b.dynamic = true;
-  b.source = source;
-  return b;
+  return BetaPoint{.p = center, .v = v, .radius = radius, .dynamic = true, .source = source};
 }
 
 Observation observation(std::span<const Agent> clique, const Reference& ref, double t) {
-  Observation o;
-  o.t = t;
-  o.clique = clique;
-  o.reference = &ref;
-  o.limits = paper_limits();
-  return o;
+  return Observation{.t = t, .limits = paper_limits(), .clique = clique, .reference = &ref};
 }
 
 size_t Clique::add(const Vec3& p, const Vec3& v, const Vec3& u_prev, std::vector<BetaPoint> obst) {
@@ -64,15 +45,9 @@ size_t Clique::add(const Vec3& p, const Vec3& v, const Vec3& u_prev, std::vector
 Observation Clique::observation() {
   for (size_t k = 0; k < agents.size(); ++k)
     agents[k].obstacles = std::span<const BetaPoint>(obstacles[k].data(), obstacles[k].size());
-  Observation o;
-  o.t = t;
-  o.dt = dt;
-  o.step = step;
-  o.limits = limits;
-  o.snapshot = snapshot;
-  o.clique = std::span<const Agent>(agents.data(), agents.size());
-  o.reference = &reference;
-  return o;
+  return Observation{.t = t, .dt = dt, .step = step, .limits = limits,
+                     .clique = std::span<const Agent>(agents.data(), agents.size()), .reference = &reference,
+                     .snapshot = snapshot};
 }
 
 std::vector<RobotState> Clique::neighbour_states() const {

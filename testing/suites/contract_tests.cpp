@@ -102,6 +102,20 @@ void expect_kept(const Findings& f) {
 const ContractOptions& options() { return kit().options; }
 SceneInfo scene() { return contract_scene(options()); }
 
+// A contract on one plugin built from the case: check(plugin, options).
+template <class I, class Check>
+void kept(const PluginCase& c, Check check) {
+  auto p = build<I>(c, scene());
+  if (p) expect_kept(check(*p, options()));
+}
+// A contract on two plugins built from the same case: check(a, b, options).
+template <class I, class Check>
+void kept_by_two(const PluginCase& c, Check check) {
+  auto a = build<I>(c, scene());
+  auto b = build<I>(c, scene());
+  if (a && b) expect_kept(check(*a, *b, options()));
+}
+
 // ---- the plugins under test load ----
 
 TEST(PluginLibraries, LoadAndAreFound) {
@@ -129,79 +143,40 @@ TEST(PluginLibraries, LoadAndAreFound) {
 
 class EnergyContract : public ::testing::TestWithParam<PluginCase> {};
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(EnergyContract);
-
-TEST_P(EnergyContract, FiniteOnRandomBlocks) {
-  auto e = build<Energy>(GetParam(), scene());
-  if (e) expect_kept(energy_finite(*e, options()));
-}
-TEST_P(EnergyContract, AddsIntoTheBuffers) {
-  auto e = build<Energy>(GetParam(), scene());
-  if (e) expect_kept(energy_additive(*e, options()));
-}
-TEST_P(EnergyContract, HeuristicIsMinusTheGradient) {
-  auto e = build<Energy>(GetParam(), scene());
-  if (e) expect_kept(energy_gradient(*e, options()));
-}
+TEST_P(EnergyContract, FiniteOnRandomBlocks) { kept<Energy>(GetParam(), energy_finite); }
+TEST_P(EnergyContract, AddsIntoTheBuffers) { kept<Energy>(GetParam(), energy_additive); }
+TEST_P(EnergyContract, HeuristicIsMinusTheGradient) { kept<Energy>(GetParam(), energy_gradient); }
 INSTANTIATE_TEST_SUITE_P(Plugins, EnergyContract, ::testing::ValuesIn(cases("energy")), label);
 
 // ---- samplers ----
 
 class SamplerContract : public ::testing::TestWithParam<PluginCase> {};
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(SamplerContract);
-
-TEST_P(SamplerContract, WithinCapacity) {
-  auto s = build<Sampler>(GetParam(), scene());
-  if (s) expect_kept(sampler_capacity(*s, options()));
-}
-TEST_P(SamplerContract, Deterministic) {
-  auto a = build<Sampler>(GetParam(), scene());
-  auto b = build<Sampler>(GetParam(), scene());
-  if (a && b) expect_kept(sampler_deterministic(*a, *b, options()));
-}
-TEST_P(SamplerContract, WithinUMax) {
-  auto s = build<Sampler>(GetParam(), scene());
-  if (s) expect_kept(sampler_within_u_max(*s, options()));
-}
+TEST_P(SamplerContract, WithinCapacity) { kept<Sampler>(GetParam(), sampler_capacity); }
+TEST_P(SamplerContract, Deterministic) { kept_by_two<Sampler>(GetParam(), sampler_deterministic); }
+TEST_P(SamplerContract, WithinUMax) { kept<Sampler>(GetParam(), sampler_within_u_max); }
 INSTANTIATE_TEST_SUITE_P(Plugins, SamplerContract, ::testing::ValuesIn(cases("sampler")), label);
 
 // ---- obstacle sources ----
 
 class ObstacleContract : public ::testing::TestWithParam<PluginCase> {};
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(ObstacleContract);
-
-TEST_P(ObstacleContract, ClosestPointsAgainstBruteForce) {
-  auto s = build<ObstacleSource>(GetParam(), scene());
-  if (s) expect_kept(obstacle_closest_points(*s, options()));
-}
+TEST_P(ObstacleContract, ClosestPointsAgainstBruteForce) { kept<ObstacleSource>(GetParam(), obstacle_closest_points); }
 TEST_P(ObstacleContract, WorldAgainstBruteForce) {
-  const SceneInfo sc = scene();
-  auto s = build<ObstacleSource>(GetParam(), sc);
-  if (s) expect_kept(obstacle_world(*s, sc, options()));
+  kept<ObstacleSource>(GetParam(), [](const ObstacleSource& s, const ContractOptions& o) {
+    return obstacle_world(s, scene(), o);
+  });
 }
-TEST_P(ObstacleContract, DynamicObstacles) {
-  auto s = build<ObstacleSource>(GetParam(), scene());
-  if (s) expect_kept(obstacle_dynamic(*s, options()));
-}
+TEST_P(ObstacleContract, DynamicObstacles) { kept<ObstacleSource>(GetParam(), obstacle_dynamic); }
 INSTANTIATE_TEST_SUITE_P(Plugins, ObstacleContract, ::testing::ValuesIn(cases("obstacle")), label);
 
 // ---- controllers ----
 
 class ControllerContract : public ::testing::TestWithParam<PluginCase> {};
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(ControllerContract);
-
-TEST_P(ControllerContract, FiniteOnRandomCliques) {
-  auto c = build<Controller>(GetParam(), scene());
-  if (c) expect_kept(controller_finite(*c, options()));
-}
-TEST_P(ControllerContract, Deterministic) {
-  auto a = build<Controller>(GetParam(), scene());
-  auto b = build<Controller>(GetParam(), scene());
-  if (a && b) expect_kept(controller_deterministic(*a, *b, options()));
-}
-TEST_P(ControllerContract, NoAllocationAfterWarmUp) {
-  auto c = build<Controller>(GetParam(), scene());
-  if (c) expect_kept(controller_no_allocation(*c, options()));
-}
+TEST_P(ControllerContract, FiniteOnRandomCliques) { kept<Controller>(GetParam(), controller_finite); }
+TEST_P(ControllerContract, Deterministic) { kept_by_two<Controller>(GetParam(), controller_deterministic); }
+TEST_P(ControllerContract, NoAllocationAfterWarmUp) { kept<Controller>(GetParam(), controller_no_allocation); }
 INSTANTIATE_TEST_SUITE_P(Plugins, ControllerContract, ::testing::ValuesIn(cases("controller")), label);
 
 // ---- every plugin: its parameters survive config.yaml ----

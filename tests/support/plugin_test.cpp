@@ -1,7 +1,5 @@
 #include "support/plugin_test.hpp"
 
-#include <sstream>
-#include <fstream>
 #include <sys/wait.h>
 
 #include <array>
@@ -11,6 +9,7 @@
 #include <mutex>
 
 #include "gibbsflock/config.hpp"
+#include "gibbsflock/run.hpp"
 
 namespace gibbsflock::testing {
 
@@ -41,12 +40,7 @@ void remove_temp_dirs() {
 }
 }  // namespace
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read_file(const std::string& path) { return read_file_text(path); }
 
 std::string temp_dir(const std::string& tag) {
   namespace fs = std::filesystem;

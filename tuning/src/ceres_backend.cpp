@@ -129,11 +129,7 @@ BackendResult run_ceres(Tracker& t, const Point& start, const BackendOptions& o,
   if (t.exhausted()) why += " (budget reached)";
   out.notes.push_back("ceres: " + std::to_string(t.evaluations() - 1) + " evaluations, " +
                       std::to_string(summary.iterations.size()) + " iterations, " + why + ": " + summary.message);
-  out.evaluations = t.evaluations();
-  if (t.has_best()) {
-    out.best = t.best().x;
-    out.best_value = t.best().result.value;
-  }
+  take_best(t, out);
   return out;
 }
 

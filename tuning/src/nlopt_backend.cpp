@@ -113,11 +113,7 @@ BackendResult run_nlopt(Tracker& t, const Point& start, const std::vector<std::s
     if (r < 0 && r != NLOPT_FORCED_STOP && r != NLOPT_ROUNDOFF_LIMITED)
       out.notes.back() += " (NLopt reported a failure; the best point so far is kept)";
   }
-  out.evaluations = t.evaluations();
-  if (t.has_best()) {
-    out.best = t.best().x;
-    out.best_value = t.best().result.value;
-  }
+  take_best(t, out);
   return out;
 }
 

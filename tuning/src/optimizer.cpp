@@ -169,6 +169,14 @@ BackendSpec parse_backend(const std::string& text) {
   return b;
 }
 
+void take_best(const Tracker& t, BackendResult& out) {
+  out.evaluations = t.evaluations();
+  if (t.has_best()) {
+    out.best = t.best().x;
+    out.best_value = t.best().result.value;
+  }
+}
+
 BackendResult run_backend(Tracker& t, const Point& start, const BackendSpec& spec, const BackendOptions& o,
                           const std::string& loss, double loss_scale) {
   if (spec.kind == BackendSpec::Kind::Ceres) return run_ceres(t, start, o, loss, loss_scale);

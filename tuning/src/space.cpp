@@ -13,21 +13,6 @@ namespace gibbsflock::tuning {
 
 namespace {
 
-std::vector<std::string> split_dots(const std::string& p) {
-  std::vector<std::string> parts;
-  std::string cur;
-  for (char c : p) {
-    if (c == '.') {
-      parts.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  parts.push_back(cur);
-  return parts;
-}
-
 std::string num(double x) {
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
   return format_double(x);
@@ -273,13 +258,75 @@ SpaceFile parse_space_text(const std::string& text, const std::string& origin) {
   return parse_node(parse_yaml_string(text, origin), origin);
 }
 
+namespace {
+
+// One end of a dimension's range: the entry's own (inside the declared bounds), or else the
+// declared end, moved inside by 0.1 % of the declared range when it is open.
+double range_end(const SpaceEntry& e, const ParamSpec& spec, const std::string& decl, bool upper) {
+  const std::string end = upper ? "upper" : "lower";
+  const double declared = upper ? spec.upper : spec.lower;
+  const bool open = upper ? spec.upper_open : spec.lower_open;
+  if (upper ? e.has_upper : e.has_lower) {
+    const double x = upper ? e.upper : e.lower;
+    const bool below = spec.lower_open ? x <= spec.lower : x < spec.lower;
+    const bool above = spec.upper_open ? x >= spec.upper : x > spec.upper;
+    if (below || above)
+      throw ConfigError(upper ? e.upper_loc : e.lower_loc, e.path + "." + end,
+                        end + " " + num(x) + " is outside the " + decl);
+    return x;
+  }
+  const double span = spec.upper - spec.lower;
+  const std::string none = "no `" + end + ":` given and the " + decl;
+  if (!std::isfinite(declared))
+    throw ConfigError(e.loc, e.path, none + " have no finite " + end + " end; give `" + end + ":`");
+  if (open && !std::isfinite(span))
+    throw ConfigError(e.loc, e.path, none + " are open at the " + end + " end; give `" + end + ":`");
+  if (!open) return declared;
+  return upper ? declared - 1e-3 * span : declared + 1e-3 * span;
+}
+
+// The dimension of entry `e` over the parameters it matched (one declaration, checked by the caller).
+Dimension make_dimension(const SpaceEntry& e, const std::vector<Match>& matches) {
+  const ParamSpec& spec = *matches.front().spec;
+  Dimension d;
+  d.path = e.path;
+  d.loc = e.loc;
+  d.log = e.log;
+  d.integer = spec.type == ParamType::Int;
+  d.unit = spec.unit;
+  d.declared = spec.bounds_str();
+  if (d.declared.empty()) d.declared = "(-inf, inf)";
+  const std::string decl = "declared bounds " + d.declared + " of '" + spec.name + "'";
+  d.lower = range_end(e, spec, decl, false);
+  d.upper = range_end(e, spec, decl, true);
+  if (!(d.lower < d.upper))
+    throw ConfigError(e.has_upper ? e.upper_loc : e.loc, e.path,
+                      "upper " + num(d.upper) + " must exceed lower " + num(d.lower));
+  if (d.integer && std::ceil(d.lower) > std::floor(d.upper))
+    throw ConfigError(e.loc, e.path, "no integer lies between the bounds");
+  if (d.log && !(d.lower > 0))
+    throw ConfigError(e.has_lower ? e.lower_loc : e.loc, e.path,
+                      "scale: log needs lower > 0 (lower is " + num(d.lower) + ")");
+  d.start = matches.front().value;
+  for (const auto& m : matches) d.start_uniform = d.start_uniform && m.value == d.start;
+  if (d.start < d.lower || d.start > d.upper) {
+    d.start_clamped = true;
+    d.start = std::clamp(d.start, d.lower, d.upper);
+  }
+  if (d.integer) d.start = std::round(d.start);
+  d.start_u = std::clamp(d.to_unit(d.start), 0.0, 1.0);
+  return d;
+}
+
+}  // namespace
+
 SearchSpace resolve_space(const SpaceFile& file, const LoadedScene& scene, const Registry& registry) {
   SearchSpace s;
   s.file = file.file;
   s.preset = file.preset;
   std::map<const Value*, const SpaceEntry*> claimed;
   for (const auto& e : file.entries) {
-    const auto seg = split_dots(e.path);
+    const auto seg = split_path(e.path);
     for (const auto& p : seg)
       if (p.empty()) throw ConfigError(e.loc, e.path, "empty path segment in '" + e.path + "'");
     std::vector<Match> matches;
@@ -295,58 +342,7 @@ SearchSpace resolve_space(const SpaceFile& file, const LoadedScene& scene, const
     for (const auto& m : matches)
       if (m.spec->lower != spec.lower || m.spec->upper != spec.upper || m.spec->type != spec.type)
         throw ConfigError(e.loc, e.path, "the path matches parameters with different declarations");
-    Dimension d;
-    d.path = e.path;
-    d.loc = e.loc;
-    d.log = e.log;
-    d.integer = spec.type == ParamType::Int;
-    d.unit = spec.unit;
-    d.declared = spec.bounds_str();
-    if (d.declared.empty()) d.declared = "(-inf, inf)";
-    const std::string decl = "declared bounds " + d.declared + " of '" + spec.name + "'";
-    auto below = [&](double x) { return spec.lower_open ? x <= spec.lower : x < spec.lower; };
-    auto above = [&](double x) { return spec.upper_open ? x >= spec.upper : x > spec.upper; };
-    // Defaults: the declared bounds; an open finite end is moved inside by 0.1 % of the declared range.
-    const double span = spec.upper - spec.lower;
-    if (e.has_lower) {
-      if (below(e.lower) || above(e.lower))
-        throw ConfigError(e.lower_loc, e.path + ".lower", "lower " + num(e.lower) + " is outside the " + decl);
-      d.lower = e.lower;
-    } else {
-      if (!std::isfinite(spec.lower))
-        throw ConfigError(e.loc, e.path, "no `lower:` given and the " + decl + " have no finite lower end; give `lower:`");
-      if (spec.lower_open && !std::isfinite(span))
-        throw ConfigError(e.loc, e.path, "no `lower:` given and the " + decl + " are open at the lower end; give `lower:`");
-      d.lower = spec.lower_open ? spec.lower + 1e-3 * span : spec.lower;
-    }
-    if (e.has_upper) {
-      if (below(e.upper) || above(e.upper))
-        throw ConfigError(e.upper_loc, e.path + ".upper", "upper " + num(e.upper) + " is outside the " + decl);
-      d.upper = e.upper;
-    } else {
-      if (!std::isfinite(spec.upper))
-        throw ConfigError(e.loc, e.path, "no `upper:` given and the " + decl + " have no finite upper end; give `upper:`");
-      if (spec.upper_open && !std::isfinite(span))
-        throw ConfigError(e.loc, e.path, "no `upper:` given and the " + decl + " are open at the upper end; give `upper:`");
-      d.upper = spec.upper_open ? spec.upper - 1e-3 * span : spec.upper;
-    }
-    if (!(d.lower < d.upper))
-      throw ConfigError(e.has_upper ? e.upper_loc : e.loc, e.path,
-                        "upper " + num(d.upper) + " must exceed lower " + num(d.lower));
-    if (d.integer && std::ceil(d.lower) > std::floor(d.upper))
-      throw ConfigError(e.loc, e.path, "no integer lies between the bounds");
-    if (d.log && !(d.lower > 0))
-      throw ConfigError(e.has_lower ? e.lower_loc : e.loc, e.path,
-                        "scale: log needs lower > 0 (lower is " + num(d.lower) + ")");
-    d.start = matches.front().value;
-    for (const auto& m : matches) d.start_uniform = d.start_uniform && m.value == d.start;
-    if (d.start < d.lower || d.start > d.upper) {
-      d.start_clamped = true;
-      d.start = std::clamp(d.start, d.lower, d.upper);
-    }
-    if (d.integer) d.start = std::round(d.start);
-    d.start_u = std::clamp(d.to_unit(d.start), 0.0, 1.0);
-    s.dims.push_back(d);
+    s.dims.push_back(make_dimension(e, matches));
   }
   return s;
 }

@@ -41,7 +41,7 @@ namespace {
 std::string digest(const std::vector<std::string>& files) {
   uint64_t h = 1469598103934665603ull;
   for (const auto& f : files) {
-    for (unsigned char c : read_text(f) + '\0') {
+    for (unsigned char c : read_file_text(f) + '\0') {
       h ^= c;
       h *= 1099511628211ull;
     }
@@ -104,13 +104,6 @@ void clear_outputs(const fs::path& dir) {
 }
 
 }  // namespace
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string find_tuning_file(const std::string& sub, const std::string& name) {
   std::error_code ec;
@@ -275,7 +268,7 @@ void TuneRun::open_output() {
     if (opt_.resume && fs::is_regular_file(json_path_, ec)) {
       json old;
       try {
-        old = json::parse(read_text(json_path_.string()));
+        old = json::parse(read_file_text(json_path_.string()));
       } catch (const std::exception& e) {
         throw ConfigError(SourceLoc{json_path_.string(), 0, 0}, "", std::string("cannot read it to resume: ") + e.what());
       }
@@ -414,13 +407,9 @@ void TuneRun::search() {
   problem_->preload(recorded_);
   tracker_ = std::make_unique<Tracker>(*problem_);
   tracker_->set_interruptible(true);
-  BackendOptions bo;
-  bo.budget = opt_.budget;
-  bo.seed = opt_.tuner_seed;
-  bo.polish_fraction = opt_.polish_fraction;
-  bo.initial_step = opt_.initial_step;
-  bo.ceres_step = opt_.ceres_step;
-  bo.population = opt_.population;
+  const BackendOptions bo{.budget = opt_.budget, .seed = opt_.tuner_seed, .polish_fraction = opt_.polish_fraction,
+                          .initial_step = opt_.initial_step, .ceres_step = opt_.ceres_step,
+                          .population = opt_.population};
   start_doc();
   tty_ = isatty(STDERR_FILENO);
   last_save_ = std::chrono::steady_clock::now();

@@ -55,18 +55,17 @@ void check_backend_options(const CLI::App& tune, const TuneOptions& o) {
 }
 
 cli::Command tune_command() {
-  return cli::Command{"tune", "tune a controller's gains on a scene (NLopt or Ceres); docs/tuning.md", cli::kOrderTune,
-                      [](CLI::App& cmd) -> cli::Action {
-                        auto options = std::make_shared<TuneOptions>();
-                        options->threads = cli::default_threads();
-                        add_tune_options(cmd, *options);
-                        return [options, &cmd](cli::Context& ctx) {
-                          check_backend_options(cmd, *options);
-                          for (int a = 0; a < ctx.argc; ++a)
-                            options->command_line += (a ? " " : "") + std::string(a ? ctx.argv[a] : "gibbsflock");
-                          return run_tune(*options, ctx.registry);
-                        };
-                      }};
+  return cli::options_command<TuneOptions>(
+      "tune", "tune a controller's gains on a scene (NLopt or Ceres); docs/tuning.md", cli::kOrderTune,
+      [](CLI::App& cmd, TuneOptions& o) {
+        o.threads = cli::default_threads();
+        add_tune_options(cmd, o);
+      },
+      [](const CLI::App& cmd, TuneOptions& o, cli::Context& ctx) {
+        check_backend_options(cmd, o);
+        for (int a = 0; a < ctx.argc; ++a) o.command_line += (a ? " " : "") + std::string(a ? ctx.argv[a] : "gibbsflock");
+        return run_tune(o, ctx.registry);
+      });
 }
 
 cli::TunedControllers compare_tuned(const std::vector<std::string>& dirs, std::vector<std::string>& controllers) {

@@ -12,8 +12,6 @@
 
 namespace gibbsflock::tuning {
 
-std::string read_text(const std::string& path);
-
 // What the tuned preset files are made from.
 struct TunedPresetInput {
   const TuneOptions& opt;

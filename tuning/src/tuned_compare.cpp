@@ -6,6 +6,7 @@
 #include <set>
 
 #include "gibbsflock/config.hpp"
+#include "gibbsflock/run.hpp"
 #include "tune_internal.hpp"
 
 namespace fs = std::filesystem;
@@ -37,7 +38,7 @@ Tuned read_tuned(const std::string& d) {
     throw ConfigError(where, "", "no tuning.json in " + d + " (a folder written by `gibbsflock tune`)");
   json doc;
   try {
-    doc = json::parse(read_text(j.string()));
+    doc = json::parse(read_file_text(j.string()));
   } catch (const std::exception& e) {
     throw ConfigError(SourceLoc{j.string(), 0, 0}, "", std::string("cannot read: ") + e.what());
   }

@@ -259,13 +259,13 @@ cli::Command sim_command(bool is_launch) {
       is_launch ? "the simulator and one node per robot on this machine (--transport dds); writes the same result folder as run"
                 : "the physics, clock and recorder of a distributed run; the commands come from one node per robot "
                   "(--transport dds)";
-  return cli::Command{is_launch ? "launch" : "sim", help, is_launch ? cli::kOrderLaunch : cli::kOrderSim,
-                      [is_launch](CLI::App& cmd) -> cli::Action {
-                        auto args = std::make_shared<SimArgs>();
-                        args->is_launch = is_launch;
-                        add_sim_options(cmd, *args);
-                        return [args, &cmd](cli::Context& ctx) { return run_sim(cmd, *args, ctx); };
-                      }};
+  return cli::options_command<SimArgs>(is_launch ? "launch" : "sim", help,
+                                       is_launch ? cli::kOrderLaunch : cli::kOrderSim,
+                                       [is_launch](CLI::App& cmd, SimArgs& a) {
+                                         a.is_launch = is_launch;
+                                         add_sim_options(cmd, a);
+                                       },
+                                       run_sim);
 }
 
 // ---- node ----
@@ -306,14 +306,11 @@ int run_node_command(const CLI::App& cmd, const NodeArgs& a, cli::Context& ctx) 
 }
 
 cli::Command node_command() {
-  return cli::Command{"node",
-                      "one robot's controller in its own process: hears every robot's state over DDS, perceives from it, "
-                      "publishes its command",
-                      cli::kOrderNode, [](CLI::App& cmd) -> cli::Action {
-                        auto args = std::make_shared<NodeArgs>();
-                        add_node_options(cmd, *args);
-                        return [args, &cmd](cli::Context& ctx) { return run_node_command(cmd, *args, ctx); };
-                      }};
+  return cli::options_command<NodeArgs>(
+      "node",
+      "one robot's controller in its own process: hears every robot's state over DDS, perceives from it, "
+      "publishes its command",
+      cli::kOrderNode, add_node_options, run_node_command);
 }
 
 }  // namespace

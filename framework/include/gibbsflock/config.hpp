@@ -52,6 +52,9 @@ struct Override {
   std::string origin() const { return "--set " + path + "=" + value; }
 };
 Override parse_override(const std::string& text);  // throws ConfigError on "no '='"
+// "a.b.c" -> {a, b, c}, split at every '.': empty segments are kept for the caller to refuse
+// (overrides and tuning space entries share this path syntax).
+std::vector<std::string> split_path(const std::string& path);
 void apply_override(ConfigNode& root, const Override& o);
 
 // Validates `node` (a mapping) against `specs` into Params; plugin entries are

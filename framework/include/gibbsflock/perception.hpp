@@ -46,29 +46,16 @@ inline Perceived perception_consider(const PerceptionInput& in, int i, int j, st
     return Perceived::kNeighbour;
   }
   if (d > in.limits.sensing_radius + in.limits.radius) return Perceived::kNone;
-  BetaPoint b;
-  b.p = in.states[uj].p;
-  b.v = in.states[uj].v;
-  b.radius = in.limits.radius;
-  b.dynamic = true;
-  b.source = -1;
-  if (!in.age.empty()) b.age = in.age[uj];
-  beta.push_back(b);
+  beta.push_back(BetaPoint{.p = in.states[uj].p, .v = in.states[uj].v, .radius = in.limits.radius, .dynamic = true,
+                           .source = -1, .age = in.age.empty() ? 0.0 : in.age[uj]});
   return Perceived::kBeta;
 }
 
 // Robot i's observation: the one place it is assembled (the simulator and a robot's node both call it).
 inline Observation make_observation(double t, double dt, int64_t step, const Limits& limits,
                                     std::span<const Agent> clique, const Reference* reference, uint64_t snapshot) {
-  Observation obs;
-  obs.t = t;
-  obs.dt = dt;
-  obs.step = step;
-  obs.limits = limits;
-  obs.clique = clique;
-  obs.reference = reference;
-  obs.snapshot = snapshot;
-  return obs;
+  return Observation{.t = t, .dt = dt, .step = step, .limits = limits, .clique = clique, .reference = reference,
+                     .snapshot = snapshot};
 }
 
 // The canonical order of beta-points: static first, by source, then by position

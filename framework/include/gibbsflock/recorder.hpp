@@ -31,33 +31,37 @@ class CsvWriter {
   int64_t rows_ = 0;
 };
 
+// A step observer writing one CSV file: rows every `record_every` steps and at the end.
+class CsvRecorder : public StepObserver {
+ public:
+  void close() { csv_.close(); }
+
+ protected:
+  CsvRecorder(const std::string& path, const std::string& header, int64_t record_every)
+      : csv_(path, header), every_(record_every) {}
+  CsvWriter csv_;
+  int64_t every_;
+};
+
 // trajectory.csv: t, group, id, p, v, u_cmd, u_applied every `record_every` steps, and the final state.
-class TrajectoryRecorder : public StepObserver {
+class TrajectoryRecorder : public CsvRecorder {
  public:
   TrajectoryRecorder(const std::string& path, int64_t record_every);
   void on_step(const Simulation& sim, const StepView& step) override;
   void on_finish(const Simulation& sim, std::span<const RobotState> final_states, const Perception& truth) override;
-  void close() { csv_.close(); }
-
- private:
-  CsvWriter csv_;
-  int64_t every_;
 };
 
 // distances.csv: per recorded step and robot, the distances the safety rules judge (from the
 // host's own perception): nearest same-group robot within r_s, static clearance, nearest
 // other-group robot, nearest moving-obstacle surface (centre distance - its radius). Empty: none in range.
-class DistanceRecorder : public StepObserver {
+class DistanceRecorder : public CsvRecorder {
  public:
   DistanceRecorder(const std::string& path, int64_t record_every);
   void on_step(const Simulation& sim, const StepView& step) override;
   void on_finish(const Simulation& sim, std::span<const RobotState> final_states, const Perception& truth) override;
-  void close() { csv_.close(); }
 
  private:
   void rows(const Simulation& sim, double t, std::span<const RobotState> states, const Perception& truth);
-  CsvWriter csv_;
-  int64_t every_;
 };
 
 // The trajectory in memory: row-major (recorded step, robot), as trajectory.csv.

@@ -54,7 +54,13 @@ uint64_t projected_recording_bytes(const LoadedScene& scene);
 // the folder is marked interrupted with the last step and keeps the partial recordings).
 RunResult run_scene(const LoadedScene& scene, const Registry& registry, const RunOptions& options);
 
+// reference_<group>.csv: t, p, v every dt up to t_end (a run's folder and `plan`); `length`, when
+// given, gets the path's length from the reference's point at t = 0.
+std::string reference_csv(const Reference& reference, double dt, double t_end, double* length = nullptr);
+
 // Writes text atomically (temporary file, then rename). Throws OutputError.
 void write_file_atomic(const std::string& path, const std::string& text);
+// A whole file's bytes; empty when it cannot be read.
+std::string read_file_text(const std::string& path);
 
 }  // namespace gibbsflock

@@ -1,27 +1,19 @@
-// SensingNoise: the seeded draws a sensing model makes, here in the plugin API
-// so that a sensing plugin links no host code.
+// SensingNoise (the seeded draws a sensing model makes) and the delay check,
+// here in the plugin API so that a sensing plugin links no host code.
 #include <cmath>
+#include <sstream>
 
 #include "gibbsflock/sensing_model.hpp"
+#include "gibbsflock/splitmix.hpp"
 
 namespace gibbsflock {
 
-namespace {
-// splitmix64's finaliser: a good 64-bit mix, cheap enough per draw.
-uint64_t mix(uint64_t z) {
-  z += 0x9E3779B97F4A7C15ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-}  // namespace
-
 double SensingNoise::uniform(int64_t step, int observer, int target, int component) const {
-  uint64_t h = mix(seed_ ^ 0x5E45196ULL);
-  h = mix(h ^ static_cast<uint64_t>(step));
-  h = mix(h ^ (static_cast<uint64_t>(static_cast<uint32_t>(observer)) << 32 | static_cast<uint32_t>(target)));
-  h = mix(h ^ static_cast<uint64_t>(component));
-  return static_cast<double>(h >> 11) * 0x1.0p-53;
+  uint64_t h = splitmix64(seed_ ^ 0x5E45196ULL);
+  h = splitmix64(h ^ static_cast<uint64_t>(step));
+  h = splitmix64(h ^ (static_cast<uint64_t>(static_cast<uint32_t>(observer)) << 32 | static_cast<uint32_t>(target)));
+  h = splitmix64(h ^ static_cast<uint64_t>(component));
+  return unit_double(h);
 }
 
 double SensingNoise::gaussian(int64_t step, int observer, int target, int component) const {
@@ -34,6 +26,17 @@ double SensingNoise::gaussian(int64_t step, int observer, int target, int compon
 Vec3 SensingNoise::gaussian3(int64_t step, int observer, int target, int component) const {
   return Vec3(gaussian(step, observer, target, component), gaussian(step, observer, target, component + 1),
               gaussian(step, observer, target, component + 2));
+}
+
+int delay_in_steps(const Params& p, double delay, double dt) {
+  const double steps = delay / dt;
+  if (std::abs(steps - std::round(steps)) > 1e-6) {
+    std::ostringstream msg;
+    msg << "delay (" << delay << " s) must be a multiple of time.dt (" << dt << " s): robots hear states once per step";
+    p.fail("delay", msg.str());
+  }
+  if (std::round(steps) > 10000) p.fail("delay", "delay is more than 10000 steps; the history would not fit");
+  return static_cast<int>(std::lround(steps));
 }
 
 }  // namespace gibbsflock

@@ -54,6 +54,11 @@ class SensingNoise {
   uint64_t seed_;
 };
 
+// A sensing delay [s] in whole steps of dt (robots hear states once per step). Fails through
+// p.fail("delay", ...) unless it is a multiple of dt and at most 10000 steps. The one check of
+// both a model that declares `delay` and the host's record of the sensing settings.
+int delay_in_steps(const Params& p, double delay, double dt);
+
 // Once, before the first step.
 struct SensingStart {
   std::span<const RobotState> start;   // every robot's start state, by robot id (before t = 0 the robots hovered there)

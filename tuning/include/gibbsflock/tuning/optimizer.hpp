@@ -135,6 +135,8 @@ struct BackendResult {
   int evaluations = 0;
   std::vector<std::string> notes;  // per stage: algorithm, evaluations, result code
 };
+// What every backend returns at its end: the tracker's evaluation count and best point so far.
+void take_best(const Tracker& t, BackendResult& out);
 
 // Minimises over [0,1]^d from `start`. The start point is evaluated first.
 BackendResult run_nlopt(Tracker& t, const Point& start, const std::vector<std::string>& stages, const BackendOptions& o);

@@ -2,7 +2,7 @@
 //
 // Every library that brings subcommands has one registration function,
 // `void NS::register_cli_commands(gibbsflock::cli::CommandList&)`, and declares it
-// in CMake with gibbsflock_cli_commands(TARGET lib FUNCTION NS::register_cli_commands)
+// in CMake with gibbsflock_cli_commands(TARGET lib SOURCES ... FUNCTION NS::register_cli_commands)
 // (cmake/GibbsflockCli.cmake). framework/cli/CMakeLists.txt links those libraries
 // into `gibbsflock` and generates the function that calls each registration in
 // turn: no static initialiser (which a static library would lose), no #ifdef.
@@ -16,15 +16,11 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
-namespace CLI {
-class App;
-}
-
-namespace gibbsflock {
-class Registry;
-}
+#include "gibbsflock/cli/fwd.hpp"
 
 namespace gibbsflock::cli {
 
@@ -49,6 +45,22 @@ struct Command {
   // Declares the options on the subcommand and returns the action that reads them.
   std::function<Action(CLI::App& cmd)> add;
 };
+
+// The usual command: `declare(cmd, args)` puts its options on the subcommand, filling one Args that
+// the action reads: `run(args, ctx)`, or `run(cmd, args, ctx)` where it asks which options were given.
+template <class Args, class Declare, class Run>
+Command options_command(std::string name, std::string help, int order, Declare declare, Run run) {
+  return Command{std::move(name), std::move(help), order, [declare, run](CLI::App& cmd) -> Action {
+                   auto args = std::make_shared<Args>();
+                   declare(cmd, *args);
+                   return [args, run, &cmd](Context& ctx) -> int {
+                     if constexpr (std::is_invocable_v<Run, const CLI::App&, Args&, Context&>)
+                       return run(cmd, *args, ctx);
+                     else
+                       return run(*args, ctx);
+                   };
+                 }};
+}
 
 // `compare --tuned DIR,...`: what a tuned folder adds to a comparison (tuning/ provides it).
 struct TunedControllers {

@@ -9,16 +9,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "gibbsflock/cli/fwd.hpp"
 #include "gibbsflock/metrics.hpp"
 #include "gibbsflock/scene.hpp"
-
-namespace CLI {
-class App;
-}
-
-namespace gibbsflock {
-class Registry;
-}
 
 namespace gibbsflock::cli {
 

@@ -1,0 +1,22 @@
+# gibbsflock_found_option(NAME DOC "..." FOUND var... NEEDS "..." ON_STATUS "..." OFF_STATUS "...")
+# (tree only): an optional part of the build that needs other packages. The option NAME is ON by
+# default when every FOUND variable is true; ON without them is a configure error naming NEEDS.
+# Prints ON_STATUS or OFF_STATUS; the caller then adds the part when NAME is ON.
+function(gibbsflock_found_option name)
+  cmake_parse_arguments(ARG "" "DOC;NEEDS;ON_STATUS;OFF_STATUS" "FOUND" ${ARGN})
+  set(found ON)
+  foreach(var IN LISTS ARG_FOUND)
+    if(NOT ${var})
+      set(found OFF)
+    endif()
+  endforeach()
+  option(${name} "${ARG_DOC}" ${found})
+  if(${name} AND NOT found)
+    message(FATAL_ERROR "${name}=ON needs ${ARG_NEEDS}")
+  endif()
+  if(${name})
+    message(STATUS "gibbsflock: ${ARG_ON_STATUS}")
+  else()
+    message(STATUS "gibbsflock: ${ARG_OFF_STATUS}")
+  endif()
+endfunction()
