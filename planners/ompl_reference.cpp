@@ -40,6 +40,7 @@
 #include <utility>
 #include <vector>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/geometry.hpp"
 #include "gibbsflock/path_reference.hpp"
 #include "gibbsflock/reference.hpp"
@@ -64,47 +65,56 @@ struct Leg {
 
 class OmplReference final : public Reference {
  public:
-  static std::vector<ParamSpec> parameters() {
+  static const ParamBindings<OmplReference>& bindings() {
     const double inf = std::numeric_limits<double>::infinity();
-    return {
-        ParamSpec::positive("speed", 0.25, "m/s", "constant speed along the planned path (at most robot.v_max)"),
-        ParamSpec::string_list("via", {},
-                               "tags of the openings to pass, e.g. [purple] (every opening with one of these tags); "
-                               "empty: plan start -> goal directly"),
-        ParamSpec::choice("order", "along", {"along", "listed"},
-                          "along: openings in the order they lie along start -> goal; listed: in the order of the "
-                          "tags in `via`"),
-        ParamSpec::choice("planner", "RRTstar", {"RRTstar", "InformedRRTstar", "BITstar", "PRMstar"},
-                          "OMPL planner of each free-space leg (objective: path length)"),
-        ParamSpec::positive("time_limit", 1.0, "s",
-                            "cap on the group's planning in CPU seconds, shared by its legs (a leg that reaches it "
-                            "gives a path that depends on the machine's speed)")
-            .not_tunable(),
-        ParamSpec::integer("iterations", 0, 0, 100000000,
-                           "deterministic budget per leg: RRT*/InformedRRT* samples, BIT* iterations, PRM* roadmap "
-                           "states (0: 1000, 1000, 4000, 600); past it, planning goes on until a path exists or time_limit")
-            .not_tunable(),
-        ParamSpec::real("clearance", 0.0, "m", 0.0, inf,
-                        "least distance from the path to every static obstacle, at least robot.radius (0: "
-                        "robot.radius + 0.1 m, capped at half the smallest side of the openings in `via`)"),
-        ParamSpec::positive("approach", 1.0, "m",
-                            "waypoints this far before and after each opening's centre, along its normal"),
-        ParamSpec::boolean("simplify", true, "shorten each leg (reduceVertices, collapseCloseVertices, shortcutPath)"),
-        ParamSpec::boolean("smooth", true,
-                           "B-spline smoothing of the whole path, kept only if the path stays collision-free"),
+    static const ParamBindings<OmplReference> b{
+        {ParamSpec::positive("speed", 0.25, "m/s", "constant speed along the planned path (at most robot.v_max)"),
+         &OmplReference::speed_},
+        {ParamSpec::string_list("via", {},
+                                "tags of the openings to pass, e.g. [purple] (every opening with one of these tags); "
+                                "empty: plan start -> goal directly"),
+         &OmplReference::via_},
+        {ParamSpec::choice("order", "along", {"along", "listed"},
+                           "along: openings in the order they lie along start -> goal; listed: in the order of the "
+                           "tags in `via`"),
+         [](OmplReference& r, const std::string& order) { r.order_listed_ = order == "listed"; }},
+        {ParamSpec::choice("planner", "RRTstar", {"RRTstar", "InformedRRTstar", "BITstar", "PRMstar"},
+                           "OMPL planner of each free-space leg (objective: path length)"),
+         &OmplReference::settings_, &PlanSettings::planner},
+        {ParamSpec::positive("time_limit", 1.0, "s",
+                             "cap on the group's planning in CPU seconds, shared by its legs (a leg that reaches it "
+                             "gives a path that depends on the machine's speed)")
+             .not_tunable(),
+         &OmplReference::time_limit_},
+        {ParamSpec::integer("iterations", 0, 0, 100000000,
+                            "deterministic budget per leg: RRT*/InformedRRT* samples, BIT* iterations, PRM* roadmap "
+                            "states (0: 1000, 1000, 4000, 600); past it, planning goes on until a path exists or "
+                            "time_limit")
+             .not_tunable(),
+         &OmplReference::settings_, &PlanSettings::iterations},
+        {ParamSpec::real("clearance", 0.0, "m", 0.0, inf,
+                         "least distance from the path to every static obstacle, at least robot.radius (0: "
+                         "robot.radius + 0.1 m, capped at half the smallest side of the openings in `via`)"),
+         &OmplReference::clearance_},
+        {ParamSpec::positive("approach", 1.0, "m",
+                             "waypoints this far before and after each opening's centre, along its normal"),
+         &OmplReference::approach_},
+        {ParamSpec::boolean("simplify", true, "shorten each leg (reduceVertices, collapseCloseVertices, shortcutPath)"),
+         &OmplReference::settings_, &PlanSettings::simplify},
+        {ParamSpec::boolean("smooth", true,
+                            "B-spline smoothing of the whole path, kept only if the path stays collision-free"),
+         &OmplReference::smooth_},
     };
+    return b;
   }
 
   void configure(const Params& p, const BuildContext& ctx) override {
+    bindings().apply(p, *this);
     const SceneInfo& scene = ctx.scene();
-    speed_ = p.get_double("speed");
     ConstantSpeedPath::check_speed(p, speed_, scene.limits.v_max);
     if (scene.world == nullptr) p.fail("via", "the ompl reference needs the scene's static world (none was given)");
     const World& world = *scene.world;
-    settings_.planner = p.get_string("planner");
-    settings_.iterations = p.get_int("iterations");
     if (settings_.iterations == 0) settings_.iterations = default_iterations(settings_.planner);
-    settings_.simplify = p.get_bool("simplify");
     const Vec3 start = scene.start, goal = scene.goal;
 
     const std::vector<Opening> openings = select_openings(p, world, start, goal);
@@ -158,10 +168,10 @@ class OmplReference final : public Reference {
 
  private:
   // The openings named in `via`, in the order the path passes them.
-  static std::vector<Opening> select_openings(const Params& p, const World& world, const Vec3& start,
-                                              const Vec3& goal) {
+  std::vector<Opening> select_openings(const Params& p, const World& world, const Vec3& start,
+                                       const Vec3& goal) const {
     std::vector<std::string> tags;
-    for (const std::string& tag : p.get_strings("via")) {
+    for (const std::string& tag : via_) {
       if (tag.empty()) p.fail("via", "an empty tag");
       if (std::find(tags.begin(), tags.end(), tag) != tags.end()) p.fail("via", "the tag '" + tag + "' is listed twice");
       tags.push_back(tag);
@@ -193,7 +203,7 @@ class OmplReference final : public Reference {
                                          : "; the scene's openings are tagged " + list));
       }
     }
-    const bool listed = p.get_string("order") == "listed";
+    const bool listed = order_listed_;
     std::stable_sort(items.begin(), items.end(), [listed](const Item& a, const Item& b) {
       if (listed && a.tag_rank != b.tag_rank) return a.tag_rank < b.tag_rank;
       if (a.along != b.along) return a.along < b.along;
@@ -205,8 +215,8 @@ class OmplReference final : public Reference {
   }
 
   // Clearance: explicit (at least the robot radius, at most what every opening admits) or automatic.
-  static double choose_clearance(const Params& p, const std::vector<Opening>& openings, double radius) {
-    double clearance = p.get_double("clearance");
+  double choose_clearance(const Params& p, const std::vector<Opening>& openings, double radius) const {
+    double clearance = clearance_;
     const bool automatic = !(clearance > 0.0);
     const Opening* tightest = nullptr;
     double cap = std::numeric_limits<double>::infinity();
@@ -240,7 +250,7 @@ class OmplReference final : public Reference {
   // Waypoints before and after each opening; the passages are straight and checked here.
   std::vector<Passage> make_passages(const Params& p, const FreeSpace& free, const std::vector<Opening>& openings,
                                      const Vec3& start, const Vec3& goal) const {
-    const double approach = p.get_double("approach");
+    const double approach = approach_;
     std::vector<Passage> passages;
     Vec3 prev = start;
     for (const Opening& o : openings) {
@@ -286,7 +296,7 @@ class OmplReference final : public Reference {
     OmplSession session;
     const auto t0 = Clock::now();  // after the lock: waiting for another group's planning is not counted
     const double cpu_start = thread_cpu_seconds();
-    const double time_limit = p.get_double("time_limit");
+    const double time_limit = time_limit_;
     int remaining = 0;
     for (const Leg& l : legs) remaining += (l.b - l.a).norm() > 0.0;
     for (size_t k = 0; k < legs.size(); ++k) {
@@ -302,8 +312,8 @@ class OmplReference final : public Reference {
     if (!free.path_free(path))  // each piece was checked; this guards the concatenation
       p.fail("via", "internal error: the concatenated path is not collision-free" + with_clearance());
     smoothed_ = false;
-    if (p.get_bool("smooth") && path.size() >= 3) {
-      std::vector<Vec3> smooth = smooth_path(free, scene, path, std::min(0.25, 0.25 * p.get_double("approach")));
+    if (smooth_ && path.size() >= 3) {
+      std::vector<Vec3> smooth = smooth_path(free, scene, path, std::min(0.25, 0.25 * approach_));
       if (free.path_free(smooth) && (smooth.front() - path.front()).norm() == 0.0 &&
           (smooth.back() - path.back()).norm() == 0.0) {
         path = std::move(smooth);
@@ -340,6 +350,12 @@ class OmplReference final : public Reference {
   }
 
   double speed_ = 0.25;
+  std::vector<std::string> via_;
+  bool order_listed_ = false;
+  double time_limit_ = 1.0;
+  double clearance_ = 0.0;  // as declared (0: automatic); settings_.clearance is the one used
+  double approach_ = 1.0;
+  bool smooth_ = true;
   double planning_seconds_ = 0.0;
   double planning_cpu_seconds_ = 0.0;
   bool smoothed_ = false;

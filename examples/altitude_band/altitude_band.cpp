@@ -1,6 +1,7 @@
 // altitude_band: keeps robots inside a band of altitudes, e.g. under a low
 // ceiling. psi = k_z * max(0, |z - z_c| - h)^2, and its negative gradient as
 // the heuristic term. One file, loaded by `type: altitude_band`.
+#include <gibbsflock/bind.hpp>
 #include <gibbsflock/energy.hpp>
 
 #include <cmath>
@@ -10,16 +11,18 @@ namespace {
 
 class AltitudeBand : public Energy {
  public:
-  static std::vector<ParamSpec> parameters() {
-    return {ParamSpec::positive("k_z", 5.0, "1/m^2", "gain of the quadratic penalty outside the band"),
-            ParamSpec::real("center", 1.2, "m", -1e6, 1e6, "altitude of the band's centre"),
-            ParamSpec::real("half_width", 0.3, "m", 0.0, 1e6, "half the band's height")};
+  // Each parameter bound to the member that takes it (gibbsflock/bind.hpp): the
+  // declaration is what `gibbsflock plugins --describe` shows, and configure
+  // sets every member from the validated values.
+  static const ParamBindings<AltitudeBand>& bindings() {
+    static const ParamBindings<AltitudeBand> b{
+        {ParamSpec::positive("k_z", 5.0, "1/m^2", "gain of the quadratic penalty outside the band"), &AltitudeBand::k_},
+        {ParamSpec::real("center", 1.2, "m", -1e6, 1e6, "altitude of the band's centre"), &AltitudeBand::c_},
+        {ParamSpec::real("half_width", 0.3, "m", 0.0, 1e6, "half the band's height"), &AltitudeBand::h_},
+    };
+    return b;
   }
-  void configure(const Params& p, const BuildContext&) override {
-    k_ = p.get_double("k_z");
-    c_ = p.get_double("center");
-    h_ = p.get_double("half_width");
-  }
+  void configure(const Params& p, const BuildContext&) override { bindings().apply(p, *this); }
   // The heuristic term is -d psi / dz (the contract kit checks it).
   bool heuristic_is_gradient() const override { return true; }
   void add_heuristic(const HeuristicInput& in, HeuristicSum& sum) const override {

@@ -2,11 +2,11 @@
 # nothing more: the interfaces (energy, sampler, obstacle, reference,
 # controller, sensing model), the plugin base, build context and manifest, Params/ParamSpec,
 # the plant and the plain data types, plus the small runtime behind them (the
-# interfaces' key functions, the ParamSpec builders, the Params accessors and
-# ConfigError). No registry, YAML, FCL, scene or simulator: those are the host
+# interfaces' key functions, the ParamSpec builders, the bindings' checks, the
+# Params accessors and ConfigError). No registry, YAML, FCL, scene or simulator: those are the host
 # (gibbsflock::gibbsflock), which links this library too, so that host and
 # plugins share one vtable and typeinfo per interface.
-add_library(gibbsflock_plugin_api SHARED src/plugin_base.cpp src/params.cpp src/sensing_noise.cpp)
+add_library(gibbsflock_plugin_api SHARED src/plugin_base.cpp src/params.cpp src/bind.cpp src/sensing_noise.cpp)
 add_library(gibbsflock::plugin_api ALIAS gibbsflock_plugin_api)
 set_target_properties(gibbsflock_plugin_api PROPERTIES
   EXPORT_NAME plugin_api

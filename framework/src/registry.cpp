@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "gibbsflock/config.hpp"
+#include "gibbsflock/energy.hpp"
 
 namespace fs = std::filesystem;
 
@@ -65,6 +66,37 @@ std::string tamperable(const fs::path& real) {
     if (dir == dir.root_path()) break;
   }
   return {};
+}
+}  // namespace
+
+const std::vector<ParamSpec>& Registry::kind_parameters(const std::string& kind) {
+  static const std::vector<ParamSpec> energy = {
+      ParamSpec::boolean(Energy::kEnabled, true,
+                         "false leaves this term out, as if the entry were not listed (declared by the host)")
+          .not_tunable(),
+  };
+  static const std::vector<ParamSpec> none;
+  return kind == Energy::kKind ? energy : none;
+}
+
+namespace {
+// An entry's declarations: its own, then its kind's (Registry::kind_parameters).
+std::vector<ParamSpec> declarations(const FactoryEntry& e, const std::string& path) {
+  const std::string what = std::string(e.kind) + " '" + e.type + "'";
+  std::vector<ParamSpec> own;
+  try {
+    own = e.parameters();
+  } catch (const std::exception& ex) {  // e.g. a binding whose member does not fit (gibbsflock/bind.hpp)
+    throw PluginLoadError(path + ": the declarations of " + what + ": " + ex.what());
+  }
+  for (const ParamSpec& host : Registry::kind_parameters(e.kind)) {
+    for (const ParamSpec& spec : own)
+      if (spec.name == host.name)
+        throw PluginLoadError(path + ": " + what + " declares '" + spec.name + "', which the host declares for every " +
+                              e.kind);
+    own.push_back(host);
+  }
+  return own;
 }
 }  // namespace
 
@@ -145,7 +177,7 @@ void Registry::load_library(const std::string& path) {
     info.type = e.type;
     info.summary = e.summary ? e.summary : "";
     info.library_path = path;
-    info.parameters = e.parameters();
+    info.parameters = declarations(e, path);
     info.entry = &e;
     info.library = lib;
     const auto key = std::make_pair(info.kind, info.type);

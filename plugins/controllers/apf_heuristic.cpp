@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/controller.hpp"
 #include "gibbsflock/energy.hpp"
 #include "gibbsflock/reference.hpp"
@@ -13,16 +14,20 @@ namespace {
 
 class ApfHeuristic final : public Controller {
  public:
-  static std::vector<ParamSpec> parameters() {
-    return {ParamSpec::plugin_list("energies", "energy", "energy terms whose heuristic terms are summed into u_g")
-                .make_required()};
+  static const ParamBindings<ApfHeuristic>& bindings() {
+    static const ParamBindings<ApfHeuristic> b{
+        {ParamSpec::plugin_list("energies", "energy", "energy terms whose heuristic terms are summed into u_g")
+             .make_required(),
+         [](ApfHeuristic& c, const std::vector<PluginEntry>& entries, const BuildContext& ctx) {
+           c.energies_ = create_energies(ctx, entries);
+         }},
+    };
+    return b;
   }
 
   void configure(const Params& p, const BuildContext& ctx) override {
-    const std::vector<PluginEntry>& entries = p.get_plugins("energies");
-    if (entries.empty()) p.fail("energies", "at least one energy is needed");
-    energies_.clear();
-    for (const PluginEntry& e : entries) energies_.push_back(ctx.create<Energy>(e));
+    bindings().apply(p, *this, ctx);
+    if (energies_.empty()) p.fail("energies", "at least one enabled energy is needed");
   }
 
   Vec3 compute(const Observation& obs, ControlReport& report) override {

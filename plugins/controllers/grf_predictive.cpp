@@ -36,6 +36,7 @@
 #include <utility>
 #include <vector>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/clique_cache.hpp"
 #include "gibbsflock/clique_model.hpp"
 #include "gibbsflock/controller.hpp"
@@ -51,45 +52,43 @@ namespace gibbsflock {
 
 class GrfPredictive final : public Controller {
  public:
-  static std::vector<ParamSpec> parameters() {
-    return {
-        ParamSpec::positive("horizon", 0.15, "s",
-                            "prediction horizon H: a candidate is held for H, energies are evaluated at t + H"),
-        ParamSpec::section(
-            "inference",
-            {
-                ParamSpec::positive("tolerance", 1e-6, "", "stop when a sweep changes no q by this much or more"),
-                ParamSpec::integer("max_iterations", 50, 1, 100000, "most mean-field sweeps per step").not_tunable(),
-                ParamSpec::real("memory_mib", 1024, "MiB", 0.0, 1 << 20,
-                                "most memory one call may take for its pair matrices (candidates x candidates "
-                                "doubles per pair of clique members within r_s) and candidate buffers; per "
-                                "concurrent call, and each thread's scratch keeps the largest it has needed. A "
-                                "configuration whose largest possible pair (with the scratch sized at configure) "
-                                "exceeds it is an error, and so is a clique needing more at run time")
-                    .open_lower()
-                    .not_tunable(),
-            },
-            "mean-field inference (Algorithm 1)"),
-        ParamSpec::plugin("sampler", "sampler", "candidate controls of every clique member"),
-        ParamSpec::plugin_list("energies", "energy", "potential-energy terms (unary and pairwise)"),
-        ParamSpec::choice("neighbor_model", "full_set", {"full_set", "current_input"},
-                          "full_set: every member gets its own candidate set from its own u_g; current_input: "
-                          "neighbours hold their last input (point masses), q_i is one softmax"),
-        ParamSpec::section("safety_filter", SafetyFilter::parameters(),
-                           "hard safety filter (docs/algorithm.md, Known weakness); off in the paper"),
-        ParamSpec::boolean("share_cliques", true,
-                           "with exact perception, compute each member block (candidates, predicted states, unary "
-                           "energies) and each pair matrix once per step for the whole group and reuse it in every "
-                           "clique holding it; the controls are identical either way. A step shares only while the "
-                           "last sharing step reused at least 10 % of its work (else 19 steps compute alone, then "
-                           "it measures again)")
-            .not_tunable(),
+  static const ParamBindings<GrfPredictive>& bindings() {
+    static const ParamBindings<GrfPredictive> b{
+        {ParamSpec::positive("horizon", 0.15, "s",
+                             "prediction horizon H: a candidate is held for H, energies are evaluated at t + H"),
+         &GrfPredictive::horizon_},
+        {ParamSpec::section("inference", Inference::bindings().specs(), "mean-field inference (Algorithm 1)"),
+         &GrfPredictive::inference_},
+        {ParamSpec::plugin("sampler", "sampler", "candidate controls of every clique member"),
+         [](GrfPredictive& c, const PluginEntry& e, const BuildContext& ctx) { c.sampler_ = ctx.create<Sampler>(e); }},
+        {ParamSpec::plugin_list("energies", "energy", "potential-energy terms (unary and pairwise)"),
+         [](GrfPredictive& c, const std::vector<PluginEntry>& entries, const BuildContext& ctx) {
+           c.energies_ = create_energies(ctx, entries);
+         }},
+        {ParamSpec::choice("neighbor_model", "full_set", {"full_set", "current_input"},
+                           "full_set: every member gets its own candidate set from its own u_g; current_input: "
+                           "neighbours hold their last input (point masses), q_i is one softmax"),
+         [](GrfPredictive& c, const std::string& model) { c.current_input_ = model == "current_input"; }},
+        {ParamSpec::section("safety_filter", SafetyFilter::bindings().specs(),
+                            "hard safety filter (docs/algorithm.md, Known weakness); off in the paper"),
+         [](GrfPredictive& c, const Params& section, const BuildContext& ctx) {
+           c.filter_.configure(section, ctx.scene().dt);
+         }},
+        {ParamSpec::boolean("share_cliques", true,
+                            "with exact perception, compute each member block (candidates, predicted states, unary "
+                            "energies) and each pair matrix once per step for the whole group and reuse it in every "
+                            "clique holding it; the controls are identical either way. A step shares only while the "
+                            "last sharing step reused at least 10 % of its work (else 19 steps compute alone, then "
+                            "it measures again)")
+             .not_tunable(),
+         &GrfPredictive::share_cliques_},
     };
+    return b;
   }
 
   void configure(const Params& p, const BuildContext& ctx) override {
     const SceneInfo& scene = ctx.scene();
-    horizon_ = p.get_double("horizon");
+    bindings().apply(p, *this, ctx);
     plant_ = scene.plant;
     if (horizon_ < scene.dt) {
       std::ostringstream msg;
@@ -97,21 +96,14 @@ class GrfPredictive final : public Controller {
           << " s): a candidate is held for a whole step, so H >= dt";
       p.fail("horizon", msg.str());
     }
-    const Params& inference = p.get_section("inference");
-    options_.tolerance = inference.get_double("tolerance");
-    options_.max_iterations = static_cast<int>(inference.get_int("max_iterations"));
-    sampler_ = ctx.create<Sampler>(p.get_plugin("sampler"));
-    energies_.clear();
+    options_.tolerance = inference_.tolerance;
+    options_.max_iterations = inference_.max_iterations;
     pairwise_.clear();
-    for (const PluginEntry& e : p.get_plugins("energies")) {
-      energies_.push_back(ctx.create<Energy>(e));
-      if (energies_.back()->is_pairwise()) pairwise_.push_back(energies_.back().get());
-    }
-    current_input_ = p.get_string("neighbor_model") == "current_input";
-    filter_.configure(p.get_section("safety_filter"), scene.dt);
+    for (const auto& e : energies_)
+      if (e->is_pairwise()) pairwise_.push_back(e.get());
     // One spare column per member block for the braking candidate.
     capacity_ = std::max(1, sampler_->capacity()) + (filter_.enabled() ? 1 : 0);
-    budget_ = MemoryBudget(inference.get_double("memory_mib"), capacity_);
+    budget_ = MemoryBudget(inference_.memory_mib, capacity_);
     // Checked before anything is sized by the capacity: a grid of 360 x 360
     // directions and 100 magnitudes would otherwise reserve gigabytes here
     // and ask for petabytes at the first pair. The largest pair that can
@@ -126,7 +118,7 @@ class GrfPredictive final : public Controller {
     // The shared cache holds a whole step of the group: sized for cliques of
     // min(group, 13) members on average, and limited (CliqueCache::limit).
     shared_.reset();
-    if (p.get_bool("share_cliques")) {
+    if (share_cliques_) {
       shared_ = std::static_pointer_cast<CliqueCache>(
           ctx.group_shared("grf_predictive/clique_cache", [] { return std::make_shared<CliqueCache>(); }));
       const size_t g = static_cast<size_t>(std::max(1, scene.group_count));
@@ -396,7 +388,34 @@ class GrfPredictive final : public Controller {
     });
   }
 
+  // The `inference` section.
+  struct Inference {
+    double tolerance = 1e-6;
+    int max_iterations = 50;
+    double memory_mib = 1024;
+    static const ParamBindings<Inference>& bindings() {
+      static const ParamBindings<Inference> b{
+          {ParamSpec::positive("tolerance", 1e-6, "", "stop when a sweep changes no q by this much or more"),
+           &Inference::tolerance},
+          {ParamSpec::integer("max_iterations", 50, 1, 100000, "most mean-field sweeps per step").not_tunable(),
+           &Inference::max_iterations},
+          {ParamSpec::real("memory_mib", 1024, "MiB", 0.0, 1 << 20,
+                           "most memory one call may take for its pair matrices (candidates x candidates "
+                           "doubles per pair of clique members within r_s) and candidate buffers; per "
+                           "concurrent call, and each thread's scratch keeps the largest it has needed. A "
+                           "configuration whose largest possible pair (with the scratch sized at configure) "
+                           "exceeds it is an error, and so is a clique needing more at run time")
+               .open_lower()
+               .not_tunable(),
+           &Inference::memory_mib},
+      };
+      return b;
+    }
+  };
+
   double horizon_ = 0.15;
+  Inference inference_;
+  bool share_cliques_ = true;
   Plant plant_;  // the scene's motion model: predictions integrate exactly as the host does
   MeanFieldOptions options_;
   Owned<Sampler> sampler_;

@@ -39,6 +39,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/controller.hpp"
 #include "gibbsflock/reference.hpp"
 
@@ -69,53 +70,50 @@ Vec3 tie_break(int32_t self, int32_t other) {
 
 class OlfatiSaber final : public Controller {
  public:
-  static std::vector<ParamSpec> parameters() {
+  static const ParamBindings<OlfatiSaber>& bindings() {
     const double inf = std::numeric_limits<double>::infinity();
-    return {
-        ParamSpec::positive("d_alpha", 0.421, "m", "desired inter-agent distance d (Euclidean; sigma-norm taken inside)"),
-        ParamSpec::positive("r_alpha", 0.4631, "m", "alpha interaction range r (Euclidean), r > d"),
-        ParamSpec::positive("d_beta", 0.421, "m", "desired agent-obstacle distance d' (Euclidean); phi_beta = 0 beyond"),
-        ParamSpec::positive("r_beta", 0.4631, "m",
-                            "Olfati's r': beta-agents closer than this count (Euclidean; not the obstacle radius)"),
-        ParamSpec::real("k_n", 1.6, "", 1.0, inf, "d_beta factor while at least two static beta-points are perceived"),
-        ParamSpec::positive("a", 8.0, "", "phi's attraction bound a (0 < a <= b)"),
-        ParamSpec::positive("b", 10.0, "", "phi's repulsion bound b"),
-        ParamSpec::real("h", 0.4, "", 0.0, 1.0, "bump parameter h of phi_alpha and a_ij").open_lower().open_upper(),
-        ParamSpec::real("h_beta", 0.4, "", 0.0, 1.0, "bump parameter of phi_beta and b_ik (not in the paper: = h)")
-            .open_lower()
-            .open_upper(),
-        ParamSpec::real("c1_alpha", 1.0, "", 0.0, inf, "alpha gradient gain"),
-        ParamSpec::real("c2_alpha", 1.0, "", 0.0, inf, "alpha consensus (velocity matching) gain"),
-        ParamSpec::real("c1_beta", 1.5, "", 0.0, inf, "beta gradient gain"),
-        ParamSpec::real("c2_beta", 1.0, "", 0.0, inf, "beta consensus gain"),
-        ParamSpec::real("c1_gamma", 0.4, "m/s^2", 0.0, inf, "navigation position gain (times the bounded sigma_1)"),
-        ParamSpec::real("c2_gamma", 1.2649110640673518, "1/s", 0.0, inf,
-                        "navigation velocity gain (not in the paper: 2 sqrt(c1_gamma), critical damping)"),
-        ParamSpec::positive("epsilon", 0.1, "1/m", "sigma-norm parameter epsilon (not in the paper: Olfati's 0.1)"),
-        ParamSpec::boolean("pre_saturate", false,
-                           "return u' = sat_umax((sat_vmax(v + dt u) - v)/dt), so the host's clipping never acts"),
+    static const ParamBindings<OlfatiSaber> b{
+        {ParamSpec::positive("d_alpha", 0.421, "m", "desired inter-agent distance d (Euclidean; sigma-norm taken inside)"),
+         &OlfatiSaber::d_a_},
+        {ParamSpec::positive("r_alpha", 0.4631, "m", "alpha interaction range r (Euclidean), r > d"),
+         &OlfatiSaber::r_a_},
+        {ParamSpec::positive("d_beta", 0.421, "m", "desired agent-obstacle distance d' (Euclidean); phi_beta = 0 beyond"),
+         &OlfatiSaber::d_b_},
+        {ParamSpec::positive("r_beta", 0.4631, "m",
+                             "Olfati's r': beta-agents closer than this count (Euclidean; not the obstacle radius)"),
+         &OlfatiSaber::r_b_},
+        {ParamSpec::real("k_n", 1.6, "", 1.0, inf, "d_beta factor while at least two static beta-points are perceived"),
+         &OlfatiSaber::k_n_},
+        {ParamSpec::positive("a", 8.0, "", "phi's attraction bound a (0 < a <= b)"), &OlfatiSaber::a_},
+        {ParamSpec::positive("b", 10.0, "", "phi's repulsion bound b"), &OlfatiSaber::b_},
+        {ParamSpec::real("h", 0.4, "", 0.0, 1.0, "bump parameter h of phi_alpha and a_ij").open_lower().open_upper(),
+         &OlfatiSaber::h_},
+        {ParamSpec::real("h_beta", 0.4, "", 0.0, 1.0, "bump parameter of phi_beta and b_ik (not in the paper: = h)")
+             .open_lower()
+             .open_upper(),
+         &OlfatiSaber::h_b_},
+        {ParamSpec::real("c1_alpha", 1.0, "", 0.0, inf, "alpha gradient gain"), &OlfatiSaber::c1a_},
+        {ParamSpec::real("c2_alpha", 1.0, "", 0.0, inf, "alpha consensus (velocity matching) gain"),
+         &OlfatiSaber::c2a_},
+        {ParamSpec::real("c1_beta", 1.5, "", 0.0, inf, "beta gradient gain"), &OlfatiSaber::c1b_},
+        {ParamSpec::real("c2_beta", 1.0, "", 0.0, inf, "beta consensus gain"), &OlfatiSaber::c2b_},
+        {ParamSpec::real("c1_gamma", 0.4, "m/s^2", 0.0, inf, "navigation position gain (times the bounded sigma_1)"),
+         &OlfatiSaber::c1g_},
+        {ParamSpec::real("c2_gamma", 1.2649110640673518, "1/s", 0.0, inf,
+                         "navigation velocity gain (not in the paper: 2 sqrt(c1_gamma), critical damping)"),
+         &OlfatiSaber::c2g_},
+        {ParamSpec::positive("epsilon", 0.1, "1/m", "sigma-norm parameter epsilon (not in the paper: Olfati's 0.1)"),
+         &OlfatiSaber::eps_},
+        {ParamSpec::boolean("pre_saturate", false,
+                            "return u' = sat_umax((sat_vmax(v + dt u) - v)/dt), so the host's clipping never acts"),
+         &OlfatiSaber::pre_saturate_},
     };
+    return b;
   }
 
   void configure(const Params& p, const BuildContext& ctx) override {
     plant_ = ctx.scene().plant;
-    eps_ = p.get_double("epsilon");
-    d_a_ = p.get_double("d_alpha");
-    r_a_ = p.get_double("r_alpha");
-    d_b_ = p.get_double("d_beta");
-    r_b_ = p.get_double("r_beta");
-    k_n_ = p.get_double("k_n");
-    a_ = p.get_double("a");
-    b_ = p.get_double("b");
-    h_ = p.get_double("h");
-    h_b_ = p.get_double("h_beta");
-    c1a_ = p.get_double("c1_alpha");
-    c2a_ = p.get_double("c2_alpha");
-    c1b_ = p.get_double("c1_beta");
-    c2b_ = p.get_double("c2_beta");
-    c1g_ = p.get_double("c1_gamma");
-    c2g_ = p.get_double("c2_gamma");
-    pre_saturate_ = p.get_bool("pre_saturate");
+    bindings().apply(p, *this);
     if (!(r_a_ > d_a_)) p.fail("r_alpha", "r_alpha must exceed d_alpha (the paper's kappa = r/d > 1)");
     if (a_ > b_) p.fail("a", "Olfati-Saber's phi needs 0 < a <= b");
     c_ = std::abs(a_ - b_) / std::sqrt(4.0 * a_ * b_);

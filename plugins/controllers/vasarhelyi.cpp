@@ -33,6 +33,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/controller.hpp"
 #include "gibbsflock/reference.hpp"
 
@@ -46,10 +47,6 @@ struct BrakingCurve {
   double p = 0.3;  // slope [1/s]
   double a = 0.2;  // deceleration [m/s^2]
 
-  // Its parameters p_<term> and a_<term>.
-  static BrakingCurve read(const Params& params, const std::string& term) {
-    return {params.get_double("p_" + term), params.get_double("a_" + term)};
-  }
   double at(double r) const {
     if (r <= 0.0 || a <= 0.0 || p <= 0.0) return 0.0;
     if (r * p < a / p) return r * p;
@@ -64,57 +61,60 @@ Vec3 tie_break(int32_t self, int32_t other) {
 
 class Vasarhelyi final : public Controller {
  public:
-  static std::vector<ParamSpec> parameters() {
+  static const ParamBindings<Vasarhelyi>& bindings() {
     const double inf = std::numeric_limits<double>::infinity();
-    return {
-        ParamSpec::positive("r0_rep", 0.421, "m", "repulsion range between robot centres"),
-        ParamSpec::positive("r_cluster", 0.4631, "m", "interaction range: neighbours closer than this interact"),
-        ParamSpec::real("p_rep", 3.0, "1/s", 0.0, inf, "repulsion gain (linear in r0_rep - r)"),
-        ParamSpec::real("r0_frict", 0.3, "m", 0.0, inf, "alignment stopping point of the braking curve"),
-        ParamSpec::choice("r0_frict_mode", "absolute", {"absolute", "offset"},
-                          "absolute: D(r - r0_frict) (SwarmLab); offset: D(r - r0_rep - r0_frict) (robotsim)"),
-        ParamSpec::real("k_n", 1.6, "", 1.0, inf, "dense-obstacle factor (used only with k_n_target: r0_rep)"),
-        ParamSpec::choice("k_n_target", "none", {"none", "r0_rep"},
-                          "none: k_n has no analogue (default); r0_rep: r0_rep -> k_n r0_rep among >= 2 static points"),
-        ParamSpec::real("C_frict", 0.25, "", 0.0, inf, "alignment gain on the excess velocity difference"),
-        ParamSpec::real("v_frict", 0.1, "m/s", 0.0, inf, "alignment slack: tolerated velocity difference"),
-        ParamSpec::real("p_frict", 0.3, "1/s", 0.0, inf, "alignment braking-curve slope"),
-        ParamSpec::real("a_frict", 0.2, "m/s^2", 0.0, inf, "alignment braking-curve deceleration"),
-        ParamSpec::real("r0_shill", 0.1, "m", 0.0, inf, "shill stopping distance from the obstacle surface"),
-        ParamSpec::real("v_shill", 0.1, "m/s", 0.0, inf, "shill agent speed, away from the obstacle"),
-        ParamSpec::real("p_shill", 0.3, "1/s", 0.0, inf, "shill braking-curve slope"),
-        ParamSpec::real("a_shill", 0.2, "m/s^2", 0.0, inf, "shill braking-curve deceleration"),
-        ParamSpec::choice("dynamic_obstacles", "shill", {"shill", "repulsion"},
-                          "other-group robots / moving spheres: a shill on their surface moving with them, or "
-                          "robot repulsion only (p_rep, r0_rep; no alignment)"),
-        ParamSpec::positive("v_max", 0.3, "m/s", "cutoff speed of v_d (not in the paper: v_max; never above the robot's)"),
-        ParamSpec::real("k_track", 0.5, "1/s", 0.0, inf,
-                        "reference tracking gain replacing self-propulsion (not in the paper: inferred)"),
-        ParamSpec::real("v_nav_max", 0.3, "m/s", 0.0, inf, "bound of the tracking correction (not in the paper: v_max)"),
-        ParamSpec::positive("tau", 0.05, "s",
-                            "velocity-to-acceleration time constant, >= dt (not in the paper: dt, as SwarmLab)"),
+    static const ParamBindings<Vasarhelyi> b{
+        {ParamSpec::positive("r0_rep", 0.421, "m", "repulsion range between robot centres"), &Vasarhelyi::r0_rep_},
+        {ParamSpec::positive("r_cluster", 0.4631, "m", "interaction range: neighbours closer than this interact"),
+         &Vasarhelyi::r_cluster_},
+        {ParamSpec::real("p_rep", 3.0, "1/s", 0.0, inf, "repulsion gain (linear in r0_rep - r)"),
+         &Vasarhelyi::p_rep_},
+        {ParamSpec::real("r0_frict", 0.3, "m", 0.0, inf, "alignment stopping point of the braking curve"),
+         &Vasarhelyi::r0_frict_},
+        {ParamSpec::choice("r0_frict_mode", "absolute", {"absolute", "offset"},
+                           "absolute: D(r - r0_frict) (SwarmLab); offset: D(r - r0_rep - r0_frict) (robotsim)"),
+         [](Vasarhelyi& c, const std::string& mode) { c.frict_offset_ = mode == "offset"; }},
+        {ParamSpec::real("k_n", 1.6, "", 1.0, inf, "dense-obstacle factor (used only with k_n_target: r0_rep)"),
+         &Vasarhelyi::k_n_},
+        {ParamSpec::choice("k_n_target", "none", {"none", "r0_rep"},
+                           "none: k_n has no analogue (default); r0_rep: r0_rep -> k_n r0_rep among >= 2 static points"),
+         [](Vasarhelyi& c, const std::string& target) { c.k_n_rep_ = target == "r0_rep"; }},
+        {ParamSpec::real("C_frict", 0.25, "", 0.0, inf, "alignment gain on the excess velocity difference"),
+         &Vasarhelyi::C_frict_},
+        {ParamSpec::real("v_frict", 0.1, "m/s", 0.0, inf, "alignment slack: tolerated velocity difference"),
+         &Vasarhelyi::v_frict_},
+        {ParamSpec::real("p_frict", 0.3, "1/s", 0.0, inf, "alignment braking-curve slope"),
+         &Vasarhelyi::frict_curve_, &BrakingCurve::p},
+        {ParamSpec::real("a_frict", 0.2, "m/s^2", 0.0, inf, "alignment braking-curve deceleration"),
+         &Vasarhelyi::frict_curve_, &BrakingCurve::a},
+        {ParamSpec::real("r0_shill", 0.1, "m", 0.0, inf, "shill stopping distance from the obstacle surface"),
+         &Vasarhelyi::r0_shill_},
+        {ParamSpec::real("v_shill", 0.1, "m/s", 0.0, inf, "shill agent speed, away from the obstacle"),
+         &Vasarhelyi::v_shill_},
+        {ParamSpec::real("p_shill", 0.3, "1/s", 0.0, inf, "shill braking-curve slope"),
+         &Vasarhelyi::shill_curve_, &BrakingCurve::p},
+        {ParamSpec::real("a_shill", 0.2, "m/s^2", 0.0, inf, "shill braking-curve deceleration"),
+         &Vasarhelyi::shill_curve_, &BrakingCurve::a},
+        {ParamSpec::choice("dynamic_obstacles", "shill", {"shill", "repulsion"},
+                           "other-group robots / moving spheres: a shill on their surface moving with them, or "
+                           "robot repulsion only (p_rep, r0_rep; no alignment)"),
+         [](Vasarhelyi& c, const std::string& model) { c.dyn_shill_ = model == "shill"; }},
+        {ParamSpec::positive("v_max", 0.3, "m/s", "cutoff speed of v_d (not in the paper: v_max; never above the robot's)"),
+         &Vasarhelyi::v_max_},
+        {ParamSpec::real("k_track", 0.5, "1/s", 0.0, inf,
+                         "reference tracking gain replacing self-propulsion (not in the paper: inferred)"),
+         &Vasarhelyi::k_track_},
+        {ParamSpec::real("v_nav_max", 0.3, "m/s", 0.0, inf, "bound of the tracking correction (not in the paper: v_max)"),
+         &Vasarhelyi::v_nav_max_},
+        {ParamSpec::positive("tau", 0.05, "s",
+                             "velocity-to-acceleration time constant, >= dt (not in the paper: dt, as SwarmLab)"),
+         &Vasarhelyi::tau_},
     };
+    return b;
   }
 
   void configure(const Params& p, const BuildContext& ctx) override {
-    r0_rep_ = p.get_double("r0_rep");
-    r_cluster_ = p.get_double("r_cluster");
-    p_rep_ = p.get_double("p_rep");
-    r0_frict_ = p.get_double("r0_frict");
-    frict_offset_ = p.get_string("r0_frict_mode") == "offset";
-    k_n_ = p.get_double("k_n");
-    k_n_rep_ = p.get_string("k_n_target") == "r0_rep";
-    C_frict_ = p.get_double("C_frict");
-    v_frict_ = p.get_double("v_frict");
-    frict_curve_ = BrakingCurve::read(p, "frict");
-    r0_shill_ = p.get_double("r0_shill");
-    v_shill_ = p.get_double("v_shill");
-    shill_curve_ = BrakingCurve::read(p, "shill");
-    dyn_shill_ = p.get_string("dynamic_obstacles") == "shill";
-    v_max_ = p.get_double("v_max");
-    k_track_ = p.get_double("k_track");
-    v_nav_max_ = p.get_double("v_nav_max");
-    tau_ = p.get_double("tau");
+    bindings().apply(p, *this);
     const double dt = ctx.scene().dt;
     if (tau_ < dt * (1.0 - 1e-12))
       p.fail("tau", "tau must be at least the scene's dt = " + std::to_string(dt) +

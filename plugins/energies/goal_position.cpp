@@ -2,6 +2,7 @@
 // eq. (15) plus damping -k'_rv v_ir.
 #include <cmath>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/energy.hpp"
 
 namespace gibbsflock {
@@ -11,17 +12,16 @@ constexpr double kTiny = 1e-9;  // below this distance n_ir is undefined [m]
 
 class GoalPosition final : public Energy {
  public:
-  static std::vector<ParamSpec> parameters() {
-    return {
-        ParamSpec::positive("k_rp", 5.0, "", "position tracking gain k_rp"),
-        ParamSpec::positive("k_rv_prime", 0.1, "1/s", "velocity damping gain k'_rv of the heuristic term"),
+  static const ParamBindings<GoalPosition>& bindings() {
+    static const ParamBindings<GoalPosition> b{
+        {ParamSpec::positive("k_rp", 5.0, "", "position tracking gain k_rp"), &GoalPosition::k_rp_},
+        {ParamSpec::positive("k_rv_prime", 0.1, "1/s", "velocity damping gain k'_rv of the heuristic term"),
+         &GoalPosition::k_rv_prime_},
     };
+    return b;
   }
 
-  void configure(const Params& p, const BuildContext&) override {
-    k_rp_ = p.get_double("k_rp");
-    k_rv_prime_ = p.get_double("k_rv_prime");
-  }
+  void configure(const Params& p, const BuildContext&) override { bindings().apply(p, *this); }
 
   // u_grp = -grad psi_rp; the damping -k'_rv (v - v_r) vanishes at v = v_r.
   bool heuristic_is_gradient() const override { return true; }

@@ -2,6 +2,7 @@
 // paper's u_g uses only the damping k'_rv of goal_position for velocity.
 #include <cmath>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/energy.hpp"
 
 namespace gibbsflock {
@@ -9,11 +10,14 @@ namespace {
 
 class GoalVelocity final : public Energy {
  public:
-  static std::vector<ParamSpec> parameters() {
-    return {ParamSpec::positive("k_rv", 15.0, "", "velocity tracking gain k_rv")};
+  static const ParamBindings<GoalVelocity>& bindings() {
+    static const ParamBindings<GoalVelocity> b{
+        {ParamSpec::positive("k_rv", 15.0, "", "velocity tracking gain k_rv"), &GoalVelocity::k_rv_},
+    };
+    return b;
   }
 
-  void configure(const Params& p, const BuildContext&) override { k_rv_ = p.get_double("k_rv"); }
+  void configure(const Params& p, const BuildContext&) override { bindings().apply(p, *this); }
 
   // psi_rv does not depend on the position and the heuristic term is zero.
   bool heuristic_is_gradient() const override { return true; }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/energy.hpp"
 #include "inter_robot_kernel.hpp"
 
@@ -20,27 +21,28 @@ const inter_robot_kernel::PsiColumn psi_column = inter_robot_kernel::pick_psi_co
 
 class InterRobot final : public Energy {
  public:
-  static std::vector<ParamSpec> parameters() {
-    return {
-        ParamSpec::positive("k_a", 12.0, "", "pairwise gain k_a"),
-        ParamSpec::real("k_t", 2.0, "", 0.0, 2.0, "attraction range factor k_t (linear tail beyond k_t r_f)")
-            .open_lower(),
-        ParamSpec::positive("r_f", 0.421, "m", "characteristic inter-robot distance r_f (energy minimum)"),
-        ParamSpec::positive("k_av", 40.0, "1/s", "velocity damping gain k_av of the heuristic term"),
-        ParamSpec::choice("cosine", "polynomial", {"polynomial", "libm"},
-                          "how the pairwise matrices evaluate cos: polynomial (vectorised, within a few ulp of "
-                          "libm) or libm (std::cos per entry, 2-3x slower; exactly the evaluation used before "
-                          "the polynomial, docs/deviations.md)")
-            .not_tunable(),
+  static const ParamBindings<InterRobot>& bindings() {
+    static const ParamBindings<InterRobot> b{
+        {ParamSpec::positive("k_a", 12.0, "", "pairwise gain k_a"), &InterRobot::k_a_},
+        {ParamSpec::real("k_t", 2.0, "", 0.0, 2.0, "attraction range factor k_t (linear tail beyond k_t r_f)")
+             .open_lower(),
+         &InterRobot::k_t_},
+        {ParamSpec::positive("r_f", 0.421, "m", "characteristic inter-robot distance r_f (energy minimum)"),
+         &InterRobot::r_f_},
+        {ParamSpec::positive("k_av", 40.0, "1/s", "velocity damping gain k_av of the heuristic term"),
+         &InterRobot::k_av_},
+        {ParamSpec::choice("cosine", "polynomial", {"polynomial", "libm"},
+                           "how the pairwise matrices evaluate cos: polynomial (vectorised, within a few ulp of "
+                           "libm) or libm (std::cos per entry, 2-3x slower; exactly the evaluation used before "
+                           "the polynomial, docs/deviations.md)")
+             .not_tunable(),
+         [](InterRobot& e, const std::string& c) { e.libm_cosine_ = c == "libm"; }},
     };
+    return b;
   }
 
   void configure(const Params& p, const BuildContext&) override {
-    k_a_ = p.get_double("k_a");
-    k_t_ = p.get_double("k_t");
-    r_f_ = p.get_double("r_f");
-    k_av_ = p.get_double("k_av");
-    libm_cosine_ = p.get_string("cosine") == "libm";
+    bindings().apply(p, *this);
     d_t_ = k_t_ * r_f_;
     inv_r_f_ = 1.0 / r_f_;
     // The tail's constant slope and offset, so psi and its gradient are continuous at k_t r_f.

@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>  // cross()
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/energy.hpp"
 
 namespace gibbsflock {
@@ -23,29 +24,29 @@ constexpr double kParallel = 1e-9;    // |p x v| / (|p||v|) below this: head-on,
 
 class ObstacleDirection final : public Energy {
  public:
-  static std::vector<ParamSpec> parameters() {
-    return {
-        ParamSpec::positive("k_od", 10.0, "", "direction gain k_od"),
-        ParamSpec::positive("k_delta", 0.5, "", "risk sector boundary coefficient k_delta"),
-        ParamSpec::real("delta", 0.3, "", 0.0, 1.0, "bump start delta of the transition rho").open_lower().open_upper(),
-        ParamSpec::real("k_rho", 2.0, "", 1.0, std::numeric_limits<double>::infinity(),
-                        "highest-risk level k_rho of the transition rho")
-            .open_lower(),
-        ParamSpec::positive("k_ob", 10.0, "m/s^2", "bypass gain k_ob of u_gob"),
-        ParamSpec::choice("u_go", "sum", {"sum", "per_obstacle"},
-                          "reference direction of psi_od: sum = the direction of sum_beta (u_gob + u_gor) over all "
-                          "perceived obstacles (docs/algorithm.md); per_obstacle = each beta's own: its bypass "
-                          "direction v_ob at t if beta is in the risk cone at t, else away from beta"),
+  static const ParamBindings<ObstacleDirection>& bindings() {
+    static const ParamBindings<ObstacleDirection> b{
+        {ParamSpec::positive("k_od", 10.0, "", "direction gain k_od"), &ObstacleDirection::k_od_},
+        {ParamSpec::positive("k_delta", 0.5, "", "risk sector boundary coefficient k_delta"),
+         &ObstacleDirection::k_delta_},
+        {ParamSpec::real("delta", 0.3, "", 0.0, 1.0, "bump start delta of the transition rho").open_lower().open_upper(),
+         &ObstacleDirection::delta_},
+        {ParamSpec::real("k_rho", 2.0, "", 1.0, std::numeric_limits<double>::infinity(),
+                         "highest-risk level k_rho of the transition rho")
+             .open_lower(),
+         &ObstacleDirection::k_rho_},
+        {ParamSpec::positive("k_ob", 10.0, "m/s^2", "bypass gain k_ob of u_gob"), &ObstacleDirection::k_ob_},
+        {ParamSpec::choice("u_go", "sum", {"sum", "per_obstacle"},
+                           "reference direction of psi_od: sum = the direction of sum_beta (u_gob + u_gor) over all "
+                           "perceived obstacles (docs/algorithm.md); per_obstacle = each beta's own: its bypass "
+                           "direction v_ob at t if beta is in the risk cone at t, else away from beta"),
+         [](ObstacleDirection& e, const std::string& u_go) { e.per_obstacle_ = u_go == "per_obstacle"; }},
     };
+    return b;
   }
 
   void configure(const Params& p, const BuildContext&) override {
-    k_od_ = p.get_double("k_od");
-    k_delta_ = p.get_double("k_delta");
-    delta_ = p.get_double("delta");
-    k_rho_ = p.get_double("k_rho");
-    k_ob_ = p.get_double("k_ob");
-    per_obstacle_ = p.get_string("u_go") == "per_obstacle";
+    bindings().apply(p, *this);
     lambda_ = 1.0 / (1.0 + k_delta_);
   }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/energy.hpp"
 
 namespace gibbsflock {
@@ -14,19 +15,18 @@ constexpr double kTiny = 1e-9;  // below this distance the direction is undefine
 
 class ObstacleRepulsion final : public Energy {
  public:
-  static std::vector<ParamSpec> parameters() {
-    return {
-        ParamSpec::positive("k_or", 20.0, "", "repulsion gain k_or"),
-        ParamSpec::positive("r_f", 0.421, "m", "repulsion range r_f (psi_or = 0 for d >= r_f)"),
-        ParamSpec::positive("k_n", 1.6, "", "range factor k_n while at least two static beta-points are perceived"),
+  static const ParamBindings<ObstacleRepulsion>& bindings() {
+    static const ParamBindings<ObstacleRepulsion> b{
+        {ParamSpec::positive("k_or", 20.0, "", "repulsion gain k_or"), &ObstacleRepulsion::k_or_},
+        {ParamSpec::positive("r_f", 0.421, "m", "repulsion range r_f (psi_or = 0 for d >= r_f)"),
+         &ObstacleRepulsion::r_f_},
+        {ParamSpec::positive("k_n", 1.6, "", "range factor k_n while at least two static beta-points are perceived"),
+         &ObstacleRepulsion::k_n_},
     };
+    return b;
   }
 
-  void configure(const Params& p, const BuildContext&) override {
-    k_or_ = p.get_double("k_or");
-    r_f_ = p.get_double("r_f");
-    k_n_ = p.get_double("k_n");
-  }
+  void configure(const Params& p, const BuildContext&) override { bindings().apply(p, *this); }
 
   // u_gor = -grad psi_or (the same range rule in both).
   bool heuristic_is_gradient() const override { return true; }

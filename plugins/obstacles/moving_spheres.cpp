@@ -6,38 +6,47 @@
 #include <string>
 #include <vector>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/geometry.hpp"
 #include "gibbsflock/obstacle.hpp"
 
 namespace gibbsflock {
 namespace {
 
+// One entry of `spheres`.
+struct SphereEntry {
+  double radius = 0.12;
+  double speed = 0.2;
+  bool loop = false;
+  std::vector<Vec3> waypoints;
+
+  static const ParamBindings<SphereEntry>& bindings() {
+    static const ParamBindings<SphereEntry> b{
+        {ParamSpec::positive("radius", 0.12, "m", "sphere radius (r_beta)").make_required().not_tunable(),
+         &SphereEntry::radius},
+        {ParamSpec::positive("speed", 0.2, "m/s", "constant speed along the waypoints").make_required().not_tunable(),
+         &SphereEntry::speed},
+        {ParamSpec::boolean("loop", false, "close the path back to the first waypoint and cycle; else stop at the last"),
+         &SphereEntry::loop},
+        {ParamSpec::point_list("waypoints", 3, "m", "path [[x, y, z], ...], at least 2 points, starting at t = 0")
+             .make_required(),
+         &SphereEntry::waypoints},
+    };
+    return b;
+  }
+};
+
 class MovingSpheres final : public ObstacleSource {
  public:
-  static std::vector<ParamSpec> parameters() {
-    std::vector<ParamSpec> sphere = {
-        ParamSpec::positive("radius", 0.12, "m", "sphere radius (r_beta)").make_required().not_tunable(),
-        ParamSpec::positive("speed", 0.2, "m/s", "constant speed along the waypoints").make_required().not_tunable(),
-        ParamSpec::boolean("loop", false, "close the path back to the first waypoint and cycle; else stop at the last"),
-        ParamSpec::point_list("waypoints", 3, "m", "path [[x, y, z], ...], at least 2 points, starting at t = 0")
-            .make_required(),
+  static const ParamBindings<MovingSpheres>& bindings() {
+    static const ParamBindings<MovingSpheres> b{
+        {ParamSpec::records("spheres", SphereEntry::bindings().specs(), "moving spheres: {radius, speed, loop, waypoints}"),
+         &MovingSpheres::add},
     };
-    return {ParamSpec::records("spheres", sphere, "moving spheres: {radius, speed, loop, waypoints}")};
+    return b;
   }
 
-  void configure(const Params& p, const BuildContext& ctx) override {
-    (void)ctx;
-    for (const Params& s : p.get_records("spheres")) {
-      const auto& pts = s.get_points("waypoints");
-      if (pts.size() < 2) s.fail("waypoints", "a moving sphere needs at least 2 waypoints");
-      Sphere sp;
-      sp.radius = s.get_double("radius");
-      sp.speed = s.get_double("speed");
-      sp.path = Polyline(to_vec3_list(pts), s.get_bool("loop"));
-      if (!(sp.path.length() > 0.0)) s.fail("waypoints", "the waypoints of a moving sphere are all the same point");
-      spheres_.push_back(std::move(sp));
-    }
-  }
+  void configure(const Params& p, const BuildContext&) override { bindings().apply(p, *this); }
 
   int dynamic_count() const override { return static_cast<int>(spheres_.size()); }
 
@@ -75,6 +84,16 @@ class MovingSpheres final : public ObstacleSource {
   }
 
  private:
+  void add(const SphereEntry& e, const Params& where) {
+    if (e.waypoints.size() < 2) where.fail("waypoints", "a moving sphere needs at least 2 waypoints");
+    Sphere sp;
+    sp.radius = e.radius;
+    sp.speed = e.speed;
+    sp.path = Polyline(e.waypoints, e.loop);
+    if (!(sp.path.length() > 0.0)) where.fail("waypoints", "the waypoints of a moving sphere are all the same point");
+    spheres_.push_back(std::move(sp));
+  }
+
   struct Sphere {
     double radius = 0.0;
     double speed = 0.0;

@@ -28,26 +28,24 @@ namespace gibbsflock {
 
 class HeuristicConeSampler final : public Sampler {
  public:
-  static std::vector<ParamSpec> parameters() {
-    std::vector<ParamSpec> specs = control_grid_parameters();
-    specs.insert(specs.end(), {
-        ParamSpec::real("k_u", 0.2, "", 0.0, 1.0, "cone half-angle as a fraction of pi: keep angle(u, u_g) <= k_u*pi")
-            .open_lower(),
-        ParamSpec::choice("frame", "world", {"world", "heuristic"},
-                          "grid frame: world (paper) or a grid whose pole is u_g (count independent of u_g)"),
-    });
-    return specs;
+  static const ParamBindings<HeuristicConeSampler>& bindings() {
+    static const ParamBindings<HeuristicConeSampler> b{
+        fields_of(&HeuristicConeSampler::grid_),
+        {ParamSpec::real("k_u", 0.2, "", 0.0, 1.0, "cone half-angle as a fraction of pi: keep angle(u, u_g) <= k_u*pi")
+             .open_lower(),
+         [](HeuristicConeSampler& s, double k_u) { s.half_angle_ = k_u * std::numbers::pi; }},
+        {ParamSpec::choice("frame", "world", {"world", "heuristic"},
+                           "grid frame: world (paper) or a grid whose pole is u_g (count independent of u_g)"),
+         [](HeuristicConeSampler& s, const std::string& frame) { s.heuristic_frame_ = frame == "heuristic"; }},
+    };
+    return b;
   }
 
-  void configure(const Params& p, const BuildContext& ctx) override {
-    (void)ctx;
-    n_u_ = static_cast<int>(p.get_int("n_u"));
-    include_zero_ = p.get_bool("include_zero");
-    half_angle_ = p.get_double("k_u") * std::numbers::pi;
+  void configure(const Params& p, const BuildContext&) override {
+    bindings().apply(p, *this);
     set_shortcuts();
-    heuristic_frame_ = p.get_string("frame") == "heuristic";
     // Unit directions only: the magnitudes follow the u_max given to sample().
-    dirs_ = grid_directions(static_cast<int>(p.get_int("k_theta")), static_cast<int>(p.get_int("k_phi")));
+    dirs_ = grid_.directions();
     local_.clear();
     const Vec3 pole = Vec3::UnitZ();
     local_.push_back(pole);
@@ -55,7 +53,7 @@ class HeuristicConeSampler final : public Sampler {
       if (within(d, pole) && (d - pole).norm() >= kSame) local_.push_back(d);
     const int per_magnitude =
         heuristic_frame_ ? static_cast<int>(local_.size()) : static_cast<int>(dirs_.size()) + 1;
-    capacity_ = std::max(per_magnitude, static_cast<int>(dirs_.size())) * n_u_ + (include_zero_ ? 1 : 0);
+    capacity_ = std::max(per_magnitude, static_cast<int>(dirs_.size())) * grid_.n_u + (grid_.include_zero ? 1 : 0);
   }
 
   int capacity() const override { return capacity_; }
@@ -79,10 +77,11 @@ class HeuristicConeSampler final : public Sampler {
       }
     }
     // Magnitudes: blocks k = n_u..2 from the unit block, then the unit block itself.
-    for (int k = n_u_; k >= 2; --k) out.middleCols((k - 1) * nd, nd) = (u_max * k / n_u_) * out.leftCols(nd);
-    out.leftCols(nd) *= u_max / n_u_;
-    int n = nd * n_u_;
-    if (include_zero_) out.col(n++).setZero();
+    const int n_u = grid_.n_u;
+    for (int k = n_u; k >= 2; --k) out.middleCols((k - 1) * nd, nd) = (u_max * k / n_u) * out.leftCols(nd);
+    out.leftCols(nd) *= u_max / n_u;
+    int n = nd * n_u;
+    if (grid_.include_zero) out.col(n++).setZero();
     return n;
   }
 
@@ -123,8 +122,7 @@ class HeuristicConeSampler final : public Sampler {
 
   std::vector<Vec3> dirs_;   // the world grid's distinct directions
   std::vector<Vec3> local_;  // heuristic frame: +z first, then the grid's directions within the cone around +z
-  int n_u_ = 2;
-  bool include_zero_ = false;
+  ControlGrid grid_;
   bool heuristic_frame_ = false;
   double half_angle_ = 0.2 * std::numbers::pi;
   double cos_inside_ = 2.0, cos_outside_ = -2.0;  // dot products beyond which a direction is surely in / out

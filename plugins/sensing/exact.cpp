@@ -13,7 +13,7 @@ namespace gibbsflock {
 
 class ExactSensing final : public SensingModel {
  public:
-  static std::vector<ParamSpec> parameters() { return {}; }
+  // No parameters: without parameters() or bindings() the manifest declares none.
   void configure(const Params&, const BuildContext&) override {}
   bool exact() const override { return true; }
   void start(const SensingStart&) override {}

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <vector>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/sensing_model.hpp"
 
 namespace gibbsflock {
@@ -27,22 +28,30 @@ constexpr int64_t kMaxDelayHistory = 20'000'000;
 
 class NoisySensing final : public SensingModel {
  public:
-  static std::vector<ParamSpec> parameters() {
+  static const ParamBindings<NoisySensing>& bindings() {
     const double inf = std::numeric_limits<double>::infinity();
-    return {
-        ParamSpec::real("position_noise", 0.0, "m", 0.0, inf,
-                        "sigma of seeded Gaussian noise per axis on perceived positions of other robots"),
-        ParamSpec::real("velocity_noise", 0.0, "m/s", 0.0, inf, "sigma of the noise on perceived velocities"),
-        ParamSpec::real("delay", 0.0, "s", 0.0, inf, "age of every heard robot state; a multiple of time.dt"),
-        ParamSpec::real("packet_loss", 0.0, "", 0.0, 1.0,
-                        "probability that a robot misses another robot's state in a step; the last state "
-                        "received is used instead, with its age")
-            .open_upper(),
-        ParamSpec::positive("max_age", 0.5, "s", "a held state older than this is forgotten: that robot is not perceived"),
-        ParamSpec::boolean("obstacle_noise", true, "apply the position and velocity noise to moving obstacles too"),
-        ParamSpec::boolean("extrapolate", false,
-                           "perceive a delayed or held state moved forward by its age at its heard velocity"),
+    static const ParamBindings<NoisySensing> b{
+        {ParamSpec::real("position_noise", 0.0, "m", 0.0, inf,
+                         "sigma of seeded Gaussian noise per axis on perceived positions of other robots"),
+         &NoisySensing::position_noise_},
+        {ParamSpec::real("velocity_noise", 0.0, "m/s", 0.0, inf, "sigma of the noise on perceived velocities"),
+         &NoisySensing::velocity_noise_},
+        {ParamSpec::real("delay", 0.0, "s", 0.0, inf, "age of every heard robot state; a multiple of time.dt"),
+         &NoisySensing::delay_s_},
+        {ParamSpec::real("packet_loss", 0.0, "", 0.0, 1.0,
+                         "probability that a robot misses another robot's state in a step; the last state "
+                         "received is used instead, with its age")
+             .open_upper(),
+         &NoisySensing::packet_loss_},
+        {ParamSpec::positive("max_age", 0.5, "s", "a held state older than this is forgotten: that robot is not perceived"),
+         &NoisySensing::max_age_},
+        {ParamSpec::boolean("obstacle_noise", true, "apply the position and velocity noise to moving obstacles too"),
+         &NoisySensing::obstacle_noise_},
+        {ParamSpec::boolean("extrapolate", false,
+                            "perceive a delayed or held state moved forward by its age at its heard velocity"),
+         &NoisySensing::extrapolate_},
     };
+    return b;
   }
 
   void configure(const Params& p, const BuildContext& ctx) override {
@@ -50,13 +59,8 @@ class NoisySensing final : public SensingModel {
     dt_ = scene.dt;
     limits_ = scene.limits;
     noise_ = SensingNoise(scene.seed);
-    position_noise_ = p.get_double("position_noise");
-    velocity_noise_ = p.get_double("velocity_noise");
-    packet_loss_ = p.get_double("packet_loss");
-    max_age_ = p.get_double("max_age");
-    obstacle_noise_ = p.get_bool("obstacle_noise");
-    extrapolate_ = p.get_bool("extrapolate");
-    const double delay = p.get_double("delay");
+    bindings().apply(p, *this);
+    const double delay = delay_s_;
     const double steps = delay / dt_;
     if (std::abs(steps - std::round(steps)) > 1e-6) {
       std::ostringstream msg;
@@ -203,6 +207,7 @@ class NoisySensing final : public SensingModel {
 
   double position_noise_ = 0.0, velocity_noise_ = 0.0, packet_loss_ = 0.0, max_age_ = 0.5;
   bool obstacle_noise_ = true, extrapolate_ = false;
+  double delay_s_ = 0.0;  // as declared; delay_ in steps
   int delay_ = 0;
   double dt_ = 0.05;
   Limits limits_;

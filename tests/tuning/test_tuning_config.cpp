@@ -117,6 +117,9 @@ TEST(TuningSpace, ErrorsNameTheLine) {
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.sampler.k_theta, lower: 4, upper: 24}\n"), 2,
                  "declared not tunable");
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.sampler.frame}\n"), 2, "only numbers");
+  // The `enabled` switch the host declares for every energy is not tunable.
+  EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.energies.inter_robot.enabled}\n"), 2,
+                 "only numbers");
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.energies.inter_robot.k_a, lower: 1, uper: 5}\n"), 2,
                  "did you mean 'upper'");
   EXPECT_MESSAGE(space_error("parameters:\n  - {path: groups.*.controller.energies.inter_robot.k_a, lower: 1}\n"), 2,

@@ -21,7 +21,7 @@ struct PluginInfo {
   std::string type;
   std::string summary;
   std::string library_path;
-  std::vector<ParamSpec> parameters;
+  std::vector<ParamSpec> parameters;  // the plugin's, then its kind's (Registry::kind_parameters)
   const FactoryEntry* entry = nullptr;
   std::shared_ptr<const void> library;  // the dlopen handle, shared by every object
 };
@@ -40,6 +40,10 @@ class Registry {
   void load_directories(const std::vector<std::string>& dirs);
   // Loads one library file; throws PluginLoadError with the reason.
   void load_library(const std::string& path);
+
+  // What the host declares for every plugin of a kind, after the plugin's own
+  // declarations (an energy's `enabled`); none for most kinds.
+  static const std::vector<ParamSpec>& kind_parameters(const std::string& kind);
 
   const PluginInfo* find(const std::string& kind, const std::string& type) const;
   // Throws ConfigError listing the known types of that kind.

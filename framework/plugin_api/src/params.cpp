@@ -53,6 +53,13 @@ ParamSpec base(std::string name, ParamType t, std::string unit, std::string doc)
   s.default_value.defaulted = true;
   return s;
 }
+// A declaration whose type the builder's return type states.
+template <ParamType PT>
+ParamSpecOf<PT> as_typed(ParamSpec s) {
+  ParamSpecOf<PT> out;
+  static_cast<ParamSpec&>(out) = std::move(s);
+  return out;
+}
 std::string num(double x) {
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
   std::ostringstream os;
@@ -62,62 +69,62 @@ std::string num(double x) {
 }
 }  // namespace
 
-ParamSpec ParamSpec::real(std::string name, double def, std::string unit, double lo, double hi, std::string doc) {
+ParamSpecOf<ParamType::Double> ParamSpec::real(std::string name, double def, std::string unit, double lo, double hi, std::string doc) {
   ParamSpec s = base(std::move(name), ParamType::Double, std::move(unit), std::move(doc));
   s.default_value.d = def;
   s.lower = lo;
   s.upper = hi;
-  return s;
+  return as_typed<ParamType::Double>(std::move(s));
 }
-ParamSpec ParamSpec::positive(std::string name, double def, std::string unit, std::string doc) {
+ParamSpecOf<ParamType::Double> ParamSpec::positive(std::string name, double def, std::string unit, std::string doc) {
   ParamSpec s = real(std::move(name), def, std::move(unit), 0.0, std::numeric_limits<double>::infinity(), std::move(doc));
   s.lower_open = true;
-  return s;
+  return as_typed<ParamType::Double>(std::move(s));
 }
-ParamSpec ParamSpec::integer(std::string name, int64_t def, int64_t lo, int64_t hi, std::string doc) {
+ParamSpecOf<ParamType::Int> ParamSpec::integer(std::string name, int64_t def, int64_t lo, int64_t hi, std::string doc) {
   ParamSpec s = base(std::move(name), ParamType::Int, "", std::move(doc));
   s.default_value.i = def;
   s.lower = static_cast<double>(lo);
   s.upper = static_cast<double>(hi);
-  return s;
+  return as_typed<ParamType::Int>(std::move(s));
 }
-ParamSpec ParamSpec::boolean(std::string name, bool def, std::string doc) {
+ParamSpecOf<ParamType::Bool> ParamSpec::boolean(std::string name, bool def, std::string doc) {
   ParamSpec s = base(std::move(name), ParamType::Bool, "", std::move(doc));
   s.default_value.b = def;
   s.tunable = false;
-  return s;
+  return as_typed<ParamType::Bool>(std::move(s));
 }
-ParamSpec ParamSpec::string(std::string name, std::string def, std::string doc) {
+ParamSpecOf<ParamType::String> ParamSpec::string(std::string name, std::string def, std::string doc) {
   ParamSpec s = base(std::move(name), ParamType::String, "", std::move(doc));
   s.default_value.s = std::move(def);
   s.tunable = false;
-  return s;
+  return as_typed<ParamType::String>(std::move(s));
 }
-ParamSpec ParamSpec::choice(std::string name, std::string def, std::vector<std::string> choices, std::string doc) {
+ParamSpecOf<ParamType::Choice> ParamSpec::choice(std::string name, std::string def, std::vector<std::string> choices, std::string doc) {
   ParamSpec s = base(std::move(name), ParamType::Choice, "", std::move(doc));
   s.default_value.s = std::move(def);
   s.choices = std::move(choices);
   s.tunable = false;
-  return s;
+  return as_typed<ParamType::Choice>(std::move(s));
 }
-ParamSpec ParamSpec::vector(std::string name, std::vector<double> def, int size, std::string unit, std::string doc) {
+ParamSpecOf<ParamType::Vector> ParamSpec::vector(std::string name, std::vector<double> def, int size, std::string unit, std::string doc) {
   ParamSpec s = base(std::move(name), ParamType::Vector, std::move(unit), std::move(doc));
   s.default_value.vec = std::move(def);
   s.size = size;
   s.tunable = false;
-  return s;
+  return as_typed<ParamType::Vector>(std::move(s));
 }
-ParamSpec ParamSpec::string_list(std::string name, std::vector<std::string> def, std::string doc) {
+ParamSpecOf<ParamType::Strings> ParamSpec::string_list(std::string name, std::vector<std::string> def, std::string doc) {
   ParamSpec s = base(std::move(name), ParamType::Strings, "", std::move(doc));
   s.default_value.strings = std::move(def);
   s.tunable = false;
-  return s;
+  return as_typed<ParamType::Strings>(std::move(s));
 }
-ParamSpec ParamSpec::point_list(std::string name, int size, std::string unit, std::string doc) {
+ParamSpecOf<ParamType::Points> ParamSpec::point_list(std::string name, int size, std::string unit, std::string doc) {
   ParamSpec s = base(std::move(name), ParamType::Points, std::move(unit), std::move(doc));
   s.size = size;
   s.tunable = false;
-  return s;
+  return as_typed<ParamType::Points>(std::move(s));
 }
 // A declaration with nested fields (Section, Records) or plugin entries (Plugin, PluginList): never tuned.
 static ParamSpec nested(std::string name, ParamType type, std::string doc) {
@@ -125,26 +132,26 @@ static ParamSpec nested(std::string name, ParamType type, std::string doc) {
   s.tunable = false;
   return s;
 }
-ParamSpec ParamSpec::section(std::string name, std::vector<ParamSpec> fields, std::string doc) {
+ParamSpecOf<ParamType::Section> ParamSpec::section(std::string name, std::vector<ParamSpec> fields, std::string doc) {
   ParamSpec s = nested(std::move(name), ParamType::Section, std::move(doc));
   s.fields = std::move(fields);
-  return s;
+  return as_typed<ParamType::Section>(std::move(s));
 }
-ParamSpec ParamSpec::records(std::string name, std::vector<ParamSpec> fields, std::string doc) {
+ParamSpecOf<ParamType::Records> ParamSpec::records(std::string name, std::vector<ParamSpec> fields, std::string doc) {
   ParamSpec s = nested(std::move(name), ParamType::Records, std::move(doc));
   s.fields = std::move(fields);
-  return s;
+  return as_typed<ParamType::Records>(std::move(s));
 }
-ParamSpec ParamSpec::plugin(std::string name, std::string kind, std::string doc) {
+ParamSpecOf<ParamType::Plugin> ParamSpec::plugin(std::string name, std::string kind, std::string doc) {
   ParamSpec s = nested(std::move(name), ParamType::Plugin, std::move(doc));
   s.plugin_kind = std::move(kind);
   s.required = true;
-  return s;
+  return as_typed<ParamType::Plugin>(std::move(s));
 }
-ParamSpec ParamSpec::plugin_list(std::string name, std::string kind, std::string doc) {
+ParamSpecOf<ParamType::PluginList> ParamSpec::plugin_list(std::string name, std::string kind, std::string doc) {
   ParamSpec s = nested(std::move(name), ParamType::PluginList, std::move(doc));
   s.plugin_kind = std::move(kind);
-  return s;
+  return as_typed<ParamType::PluginList>(std::move(s));
 }
 
 std::string ParamSpec::bounds_str() const {

@@ -7,13 +7,18 @@
 
 namespace gibbsflock {
 
-std::vector<ParamSpec> control_grid_parameters() {
-  return {
-      ParamSpec::integer("k_theta", 12, 1, 360, "azimuth divisions: theta = k1 * 2pi / k_theta").not_tunable(),
-      ParamSpec::integer("k_phi", 12, 1, 360, "elevation divisions: phi = k2 * 2pi / k_phi").not_tunable(),
-      ParamSpec::integer("n_u", 2, 1, 100, "magnitudes u_max/n_u, 2 u_max/n_u, ..., u_max").not_tunable(),
-      ParamSpec::boolean("include_zero", false, "also offer the zero control (not in the paper)"),
+const ParamBindings<ControlGrid>& ControlGrid::bindings() {
+  static const ParamBindings<ControlGrid> b{
+      {ParamSpec::integer("k_theta", 12, 1, 360, "azimuth divisions: theta = k1 * 2pi / k_theta").not_tunable(),
+       &ControlGrid::k_theta},
+      {ParamSpec::integer("k_phi", 12, 1, 360, "elevation divisions: phi = k2 * 2pi / k_phi").not_tunable(),
+       &ControlGrid::k_phi},
+      {ParamSpec::integer("n_u", 2, 1, 100, "magnitudes u_max/n_u, 2 u_max/n_u, ..., u_max").not_tunable(),
+       &ControlGrid::n_u},
+      {ParamSpec::boolean("include_zero", false, "also offer the zero control (not in the paper)"),
+       &ControlGrid::include_zero},
   };
+  return b;
 }
 
 // Two directions closer than 1e-9 are the same; distinct grid directions are

@@ -10,34 +10,36 @@
 
 namespace gibbsflock {
 
-std::vector<ParamSpec> SafetyFilter::parameters() {
+const ParamBindings<SafetyFilter>& SafetyFilter::bindings() {
   const double inf = std::numeric_limits<double>::infinity();
-  return {
-      ParamSpec::boolean("enabled", false, "drop own candidates whose held-input path comes too close"),
-      ParamSpec::positive("horizon", 0.5, "s", "how long the candidate is held for the check"),
-      ParamSpec::real("margin", 0.03, "m", 0.0, inf, "extra distance beyond the safety distance"),
-      ParamSpec::choice("fallback", "best_sampled", {"best_sampled", "braking", "uniform"},
-                        "when no sampled candidate passes: best_sampled keeps the sampled candidate of "
-                        "largest clearance (docs/algorithm.md); braking also tries full braking -u_max v/|v|; "
-                        "uniform filters the sampler's set for u_g = 0 instead (heuristic_cone, uniform: "
-                        "the full grid). If still none passes, the one of largest clearance is kept"),
+  static const ParamBindings<SafetyFilter> b{
+      {ParamSpec::boolean("enabled", false, "drop own candidates whose held-input path comes too close"),
+       &SafetyFilter::enabled_},
+      {ParamSpec::positive("horizon", 0.5, "s", "how long the candidate is held for the check"), &SafetyFilter::horizon_},
+      {ParamSpec::real("margin", 0.03, "m", 0.0, inf, "extra distance beyond the safety distance"),
+       &SafetyFilter::margin_},
+      {ParamSpec::choice("fallback", "best_sampled", {"best_sampled", "braking", "uniform"},
+                         "when no sampled candidate passes: best_sampled keeps the sampled candidate of "
+                         "largest clearance (docs/algorithm.md); braking also tries full braking -u_max v/|v|; "
+                         "uniform filters the sampler's set for u_g = 0 instead (heuristic_cone, uniform: "
+                         "the full grid). If still none passes, the one of largest clearance is kept"),
+       [](SafetyFilter& f, const std::string& fallback) {
+         f.fallback_ = fallback == "uniform"   ? Fallback::kUniform
+                       : fallback == "braking" ? Fallback::kBraking
+                                               : Fallback::kBestSampled;
+       }},
   };
+  return b;
 }
 
 void SafetyFilter::configure(const Params& section, double dt) {
-  enabled_ = section.get_bool("enabled");
-  horizon_ = section.get_double("horizon");
+  bindings().apply(section, *this);
   if (enabled_ && horizon_ < dt - 1e-12) {
     std::ostringstream msg;
     msg << "the safety filter's horizon (" << horizon_ << " s) is shorter than time.dt (" << dt
         << " s); it checks whole steps, so use at least dt";
     section.fail("horizon", msg.str());
   }
-  margin_ = section.get_double("margin");
-  const std::string fallback = section.get_string("fallback");
-  fallback_ = fallback == "uniform"   ? Fallback::kUniform
-              : fallback == "braking" ? Fallback::kBraking
-                                      : Fallback::kBestSampled;
 }
 
 void SafetyFilter::Scratch::reserve(int capacity, size_t members, size_t obstacle_points) {

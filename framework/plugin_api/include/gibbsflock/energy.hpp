@@ -5,6 +5,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <span>
+#include <vector>
 
 #include "gibbsflock/plugin.hpp"
 
@@ -40,6 +41,9 @@ struct UnaryInput {
 class Energy : public Plugin {
  public:
   static constexpr const char* kKind = "energy";
+  // The switch the host declares for every energy entry (bool, default true,
+  // not tunable): a term switched off is left out by whoever builds it.
+  static constexpr const char* kEnabled = "enabled";
 
   // Adds this term's negative-gradient (plus damping) contribution to u_g.
   virtual void add_heuristic(const HeuristicInput& in, HeuristicSum& sum) const = 0;
@@ -69,5 +73,21 @@ class Energy : public Plugin {
     (void)pa, (void)va, (void)pb, (void)vb, (void)out;
   }
 };
+
+// Whether an energy entry is switched on (an entry validated without the
+// host's declaration has no switch and is on).
+inline bool energy_enabled(const PluginEntry& entry) {
+  const Value* v = entry.params.find(Energy::kEnabled);
+  return v == nullptr || v->b;
+}
+
+// The switched-on entries of an `energies:` list built, in order: an energy
+// user gets the same terms as if the disabled ones were not written.
+inline std::vector<Owned<Energy>> create_energies(const BuildContext& ctx, const std::vector<PluginEntry>& entries) {
+  std::vector<Owned<Energy>> out;
+  for (const PluginEntry& e : entries)
+    if (energy_enabled(e)) out.push_back(ctx.create<Energy>(e));
+  return out;
+}
 
 }  // namespace gibbsflock

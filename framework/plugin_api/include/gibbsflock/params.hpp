@@ -1,8 +1,9 @@
 // Declared parameters and their validated values.
 //
 // Every plugin declares its parameters as a list of ParamSpec (name, default,
-// unit, bounds, one-line doc). The host validates YAML against these
-// declarations, so plugins never see YAML and never read an undeclared key.
+// unit, bounds, one-line doc), best bound to the members that take them
+// (gibbsflock/bind.hpp). The host validates YAML against these declarations,
+// so plugins never see YAML and never read an undeclared key.
 #pragma once
 #include <cstdint>
 #include <limits>
@@ -57,6 +58,8 @@ const char* to_string(ParamType t);
 
 struct Params;
 struct PluginEntry;
+template <ParamType PT>
+struct ParamSpecOf;
 
 struct Value {
   ParamType type = ParamType::Double;
@@ -90,20 +93,26 @@ struct ParamSpec {
   std::string plugin_kind;           // Plugin / PluginList
   bool tunable = true;               // numeric and meaningful to tune
 
-  // Builders (the declarations read like a table).
-  static ParamSpec real(std::string name, double def, std::string unit, double lo, double hi, std::string doc);
-  static ParamSpec positive(std::string name, double def, std::string unit, std::string doc);  // (0, inf)
-  static ParamSpec integer(std::string name, int64_t def, int64_t lo, int64_t hi, std::string doc);
-  static ParamSpec boolean(std::string name, bool def, std::string doc);
-  static ParamSpec string(std::string name, std::string def, std::string doc);
-  static ParamSpec choice(std::string name, std::string def, std::vector<std::string> choices, std::string doc);
-  static ParamSpec vector(std::string name, std::vector<double> def, int size, std::string unit, std::string doc);
-  static ParamSpec string_list(std::string name, std::vector<std::string> def, std::string doc);
-  static ParamSpec point_list(std::string name, int size, std::string unit, std::string doc);
-  static ParamSpec section(std::string name, std::vector<ParamSpec> fields, std::string doc);
-  static ParamSpec records(std::string name, std::vector<ParamSpec> fields, std::string doc);
-  static ParamSpec plugin(std::string name, std::string kind, std::string doc);
-  static ParamSpec plugin_list(std::string name, std::string kind, std::string doc);
+  // Builders (the declarations read like a table). Each returns its declared
+  // type in its C++ type (ParamSpecOf), so that a binding (gibbsflock/bind.hpp)
+  // checks its member at compile time; it converts to ParamSpec.
+  static ParamSpecOf<ParamType::Double> real(std::string name, double def, std::string unit, double lo, double hi,
+                                             std::string doc);
+  static ParamSpecOf<ParamType::Double> positive(std::string name, double def, std::string unit,
+                                                 std::string doc);  // (0, inf)
+  static ParamSpecOf<ParamType::Int> integer(std::string name, int64_t def, int64_t lo, int64_t hi, std::string doc);
+  static ParamSpecOf<ParamType::Bool> boolean(std::string name, bool def, std::string doc);
+  static ParamSpecOf<ParamType::String> string(std::string name, std::string def, std::string doc);
+  static ParamSpecOf<ParamType::Choice> choice(std::string name, std::string def, std::vector<std::string> choices,
+                                               std::string doc);
+  static ParamSpecOf<ParamType::Vector> vector(std::string name, std::vector<double> def, int size, std::string unit,
+                                               std::string doc);
+  static ParamSpecOf<ParamType::Strings> string_list(std::string name, std::vector<std::string> def, std::string doc);
+  static ParamSpecOf<ParamType::Points> point_list(std::string name, int size, std::string unit, std::string doc);
+  static ParamSpecOf<ParamType::Section> section(std::string name, std::vector<ParamSpec> fields, std::string doc);
+  static ParamSpecOf<ParamType::Records> records(std::string name, std::vector<ParamSpec> fields, std::string doc);
+  static ParamSpecOf<ParamType::Plugin> plugin(std::string name, std::string kind, std::string doc);
+  static ParamSpecOf<ParamType::PluginList> plugin_list(std::string name, std::string kind, std::string doc);
 
   ParamSpec& make_required() { required = true; return *this; }
   ParamSpec& open_lower() { lower_open = true; return *this; }
@@ -111,6 +120,17 @@ struct ParamSpec {
   ParamSpec& not_tunable() { tunable = false; return *this; }
   std::string bounds_str() const;
   std::string default_str() const;
+};
+
+// A declaration of type PT, as the builders return it: the chained setters keep
+// the type, so `ParamSpec::real(...).open_lower()` still binds to a double.
+template <ParamType PT>
+struct ParamSpecOf : ParamSpec {
+  static constexpr ParamType kType = PT;
+  ParamSpecOf& make_required() { ParamSpec::make_required(); return *this; }
+  ParamSpecOf& open_lower() { ParamSpec::open_lower(); return *this; }
+  ParamSpecOf& open_upper() { ParamSpec::open_upper(); return *this; }
+  ParamSpecOf& not_tunable() { ParamSpec::not_tunable(); return *this; }
 };
 
 // Validated values of one plugin entry or section, in declaration order.

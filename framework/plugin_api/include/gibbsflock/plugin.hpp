@@ -21,7 +21,7 @@
 // Bumped on any change to an interface header, a struct that crosses the
 // boundary or the manifest layout. Exact match required.
 // What each version changed: docs/plugins.md, "ABI versions".
-#define GIBBSFLOCK_PLUGIN_ABI_VERSION 8u
+#define GIBBSFLOCK_PLUGIN_ABI_VERSION 9u
 
 #define GIBBSFLOCK_STR2(x) #x
 #define GIBBSFLOCK_STR(x) GIBBSFLOCK_STR2(x)
@@ -168,6 +168,20 @@ struct Manifest {
   const FactoryEntry* entries;
 };
 
+// A plugin class's declarations: its `parameters()` if it has one (the form
+// out-of-tree plugins written before bind.hpp use), else those of its
+// `bindings()` (gibbsflock/bind.hpp), else none.
+template <class T>
+std::vector<ParamSpec> declared_parameters() {
+  if constexpr (requires { T::parameters(); }) {
+    return T::parameters();
+  } else if constexpr (requires { T::bindings().specs(); }) {
+    return T::bindings().specs();
+  } else {
+    return {};
+  }
+}
+
 template <class T>
 Plugin* create_plugin_object() {
   return static_cast<Plugin*>(new T());
@@ -181,11 +195,11 @@ void destroy_plugin_object(Plugin* p) {
 
 #define GIBBSFLOCK_MANIFEST_SYMBOL "gibbsflock_plugin_manifest"
 
-// One entry of a library's manifest.
-#define GIBBSFLOCK_ENTRY(Class, TypeName, Summary)                                            \
-  ::gibbsflock::FactoryEntry {                                                                \
-    Class::kKind, TypeName, Summary, &Class::parameters, &::gibbsflock::create_plugin_object<Class>, \
-        &::gibbsflock::destroy_plugin_object<Class>                                           \
+// One entry of a library's manifest; its declarations: declared_parameters<Class>.
+#define GIBBSFLOCK_ENTRY(Class, TypeName, Summary)                                                     \
+  ::gibbsflock::FactoryEntry {                                                                         \
+    Class::kKind, TypeName, Summary, &::gibbsflock::declared_parameters<Class>,                          \
+        &::gibbsflock::create_plugin_object<Class>, &::gibbsflock::destroy_plugin_object<Class>          \
   }
 
 // Writes the library's only exported symbol. Use once per library.

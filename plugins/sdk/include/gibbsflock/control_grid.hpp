@@ -9,14 +9,23 @@
 #pragma once
 #include <vector>
 
-#include "gibbsflock/params.hpp"
+#include "gibbsflock/bind.hpp"
 
 namespace gibbsflock {
 
-// The grid's declared parameters: k_theta, k_phi, n_u, include_zero.
-std::vector<ParamSpec> control_grid_parameters();
-
 // Distinct unit directions of the grid, in grid order, first occurrence kept.
 std::vector<Vec3> grid_directions(int k_theta, int k_phi);
+
+// The grid's parameters, declared at a sampler's top level with
+// fields_of(&Sampler::grid_).
+struct ControlGrid {
+  int k_theta = 12;
+  int k_phi = 12;
+  int n_u = 2;
+  bool include_zero = false;
+
+  static const ParamBindings<ControlGrid>& bindings();
+  std::vector<Vec3> directions() const { return grid_directions(k_theta, k_phi); }
+};
 
 }  // namespace gibbsflock

@@ -8,16 +8,16 @@
 #include <functional>
 #include <vector>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/clique_cache.hpp"  // GIBBSFLOCK_SDK_LOCAL
-#include "gibbsflock/params.hpp"
 #include "gibbsflock/plant.hpp"
 
 namespace gibbsflock {
 
 class GIBBSFLOCK_SDK_LOCAL SafetyFilter {
  public:
-  // The fields of its configuration section: enabled, horizon, margin, fallback.
-  static std::vector<ParamSpec> parameters();
+  // The fields of its configuration section, bound to its settings.
+  static const ParamBindings<SafetyFilter>& bindings();
   // Reads the section; when enabled, a horizon shorter than the scene's dt is an error.
   void configure(const Params& section, double dt);
   bool enabled() const { return enabled_; }
