@@ -24,6 +24,7 @@
 #include <utility>
 
 #include "gibbsflock/geometry.hpp"
+#include "gibbsflock/splitmix.hpp"
 #include "ompl_planning.hpp"
 
 namespace gibbsflock::ompl_planner {
@@ -36,12 +37,7 @@ using Clock = std::chrono::steady_clock;
 constexpr double kGoalThreshold = 1e-9;  // [m] a leg ends exactly at its end point
 constexpr double kWallFactor = 10.0;     // wall-clock cap of a leg, in multiples of its CPU-time budget
 
-uint64_t mix(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
+constexpr uint64_t mix(uint64_t x) { return splitmix64(x); }
 uint64_t fnv1a(const std::string& s) {
   uint64_t h = 0xCBF29CE484222325ULL;
   for (unsigned char c : s) h = (h ^ c) * 0x100000001B3ULL;
