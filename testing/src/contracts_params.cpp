@@ -97,7 +97,9 @@ bool in_bounds(double x, const ParamSpec& s) {
 // value within bounds: doubles to the next representable one, integers by 1.
 bool nudge(Params& params, const std::vector<ParamSpec>& specs) {
   bool any = false;
-  for (auto& [name, value] : params.items) {
+  for (auto& item : params.items) {
+    const std::string& name = item.first;  // not a structured binding: clang 14 cannot capture one
+    Value& value = item.second;
     const auto spec = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& s) { return s.name == name; });
     if (spec == specs.end()) continue;
     if (value.type == ParamType::Double) {

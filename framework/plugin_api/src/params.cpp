@@ -5,6 +5,13 @@
 
 namespace gibbsflock {
 
+Value::Value() = default;
+Value::~Value() = default;
+Value::Value(const Value&) = default;
+Value::Value(Value&&) noexcept = default;
+Value& Value::operator=(const Value&) = default;
+Value& Value::operator=(Value&&) noexcept = default;
+
 std::string SourceLoc::str() const {
   std::ostringstream os;
   os << (file.empty() ? "<input>" : file);

@@ -74,6 +74,16 @@ struct Value {
   std::vector<PluginEntry> plugins;  // Plugin: exactly one; PluginList: any number
   SourceLoc loc;
   bool defaulted = false;  // filled in from the declaration
+
+  // Out of line (params.cpp): Value, Params and PluginEntry contain each other, and
+  // clang with libstdc++ cannot instantiate the implicit members of the recursion
+  // wherever a pair<string, Value> is first named.
+  Value();
+  ~Value();
+  Value(const Value&);
+  Value(Value&&) noexcept;
+  Value& operator=(const Value&);
+  Value& operator=(Value&&) noexcept;
 };
 
 struct ParamSpec {
