@@ -1,9 +1,8 @@
-# tello_ompl — tello.yaml with OMPL references through each group's openings
-# (planners/, docs/ompl.md) in place of the hand-placed waypoints.
-# tello — the paper's real-experiment setting: two groups of two Tello drones,
-# each through its own door frame, meeting at the same altitude behind the wall.
-# r_c = r_beta = 0.1 m, v_max = 0.24 m/s, u_max = 0.75 m/s^2, dt = 0.02 s, H = 0.06 s,
-# r_s = 0.7736 m (the geometry is ours: the paper does not publish it).
+# tello_ompl — tello.yaml (the paper's real experiment, Sec. IV-B; see its header) with OMPL
+# references through each group's openings (planners/, docs/ompl.md) in place of the hand-placed
+# waypoints. The planned paths run 1 m before and after each door as the waypoints do, so the
+# groups meet at about the same times (within sensing range 25.4-32.5 s, closest at 29.5-30.1 s,
+# seeds 1-5).
 name: tello_ompl
 seed: 1
 time: {dt: 0.02, duration: 45.0}
@@ -21,7 +20,7 @@ obstacles:
 groups:
   - name: purple
     count: 2
-    start: [1, -1, 1.2]
+    start: [0.7, -1, 1.2]
     spacing: 0.7033
     jitter: 0.03
     goal: [7, 1, 1.2]
@@ -29,9 +28,9 @@ groups:
     controller: grf_tello
   - name: orange
     count: 2
-    start: [7, -1, 1.2]
+    start: [0.7, 1, 1.2]
     spacing: 0.7033
     jitter: 0.03
-    goal: [1, 1, 1.2]
+    goal: [7, -1, 1.2]
     reference: {type: ompl, via: [orange], speed: 0.2, planner: RRTstar, time_limit: 1.0}
     controller: grf_tello

@@ -26,8 +26,8 @@ SEEDS = (1, 2)
 THREADS = (1, 2)
 # Wall-clock figures: everything else in metrics.json is deterministic.
 TIMING_KEYS = {"timing", "transport", "reference_build_seconds"}
-# Added by the core redesign (results schema 1); absent from older results.
-ADDED_KEYS = {"schema"}
+# Added within results schema 1 (the core redesign; the scaled success rule); absent from older results.
+ADDED_KEYS = {"schema", "goal_tolerance"}
 
 
 def strip_timing(node):

@@ -77,7 +77,7 @@ void MetricsAccumulator::accumulate_groups(double t, std::span<const RobotState>
     centroid /= g.count;
     gm.sum_r_dev += dev / g.count;
     gm.sum_centroid_dev += (centroid - ref.p).norm();
-    if (gm.time_to_goal < 0 && (centroid - g.goal).norm() <= s.centroid_tolerance && worst <= s.robot_tolerance)
+    if (gm.time_to_goal < 0 && (centroid - g.goal).norm() <= s.centroid_tolerance && worst <= g.goal_tolerance)
       gm.time_to_goal = t;
   }
 }
@@ -159,7 +159,8 @@ void MetricsAccumulator::fill_groups(RunMetrics& m, std::span<const RobotState> 
     centroid /= g.count;
     gr.final_centroid_goal_distance = (centroid - g.goal).norm();
     gr.final_max_robot_goal_distance = worst;
-    gr.at_goal = gr.final_centroid_goal_distance <= s.centroid_tolerance && worst <= s.robot_tolerance;
+    gr.goal_tolerance = g.goal_tolerance;
+    gr.at_goal = gr.final_centroid_goal_distance <= s.centroid_tolerance && worst <= g.goal_tolerance;
     gr.r_dev = gs.sum_r_dev / samples;
     gr.r_dev_centroid = gs.sum_centroid_dev / samples;
     gr.u_avg = u / g.count;

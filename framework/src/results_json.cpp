@@ -44,6 +44,7 @@ json group_json(const GroupResult& g) {
               {"steady_samples", g.steady_samples},
               {"final_centroid_goal_distance", g.final_centroid_goal_distance},
               {"final_max_robot_goal_distance", g.final_max_robot_goal_distance},
+              {"goal_tolerance", g.goal_tolerance},
               {"time_to_goal", optional(g.time_to_goal)},
               {"at_goal", g.at_goal},
               {"reference_type", g.reference_type},
@@ -178,6 +179,7 @@ GroupResult group_of(const std::string& name, const json& g) {
   o.steady_samples = g.at("steady_samples").get<int64_t>();
   o.final_centroid_goal_distance = g.at("final_centroid_goal_distance").get<double>();
   o.final_max_robot_goal_distance = g.at("final_max_robot_goal_distance").get<double>();
+  o.goal_tolerance = g.value("goal_tolerance", 0.0);  // absent from files written before it was added
   o.time_to_goal = optional_of(g.at("time_to_goal"));
   o.at_goal = g.at("at_goal").get<bool>();
   o.reference_type = g.at("reference_type").get<std::string>();

@@ -59,7 +59,12 @@ const std::vector<ParamSpec>& scene_schema() {
     s.push_back(ParamSpec::section(
         "success",
         {ParamSpec::positive("centroid_tolerance", 0.3, "m", "each group's centroid within this of its goal at the end"),
-         ParamSpec::positive("robot_tolerance", 0.75, "m", "every robot within this of its group's goal at the end")},
+         ParamSpec::positive("robot_tolerance", 0.75, "m",
+                             "every robot within this of its group's goal at the end, or within R_g + "
+                             "lattice_margin if that is larger"),
+         ParamSpec::real("lattice_margin", 0.3, "m", 0.0, 100.0,
+                         "a group's robots may end within R_g + this of its goal, R_g the radius of its start "
+                         "lattice (largest nominal distance from the start centre), so a large flock can succeed")},
         "the success rule (and no collision)"));
     s.push_back(ParamSpec::section(
         "output",

@@ -1,5 +1,6 @@
 #include "gibbsflock/scene_runtime.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -25,16 +26,13 @@ struct SplitMix {
 
 bool finite(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
 
-// A square lattice in the horizontal plane, centred on the start point, with seeded jitter.
+// The lattice of lattice_offset(), with seeded jitter.
 void start_lattice(const Params& g, const GroupRuntime& rt, uint64_t seed, int group_index,
                    std::vector<RobotState>& out) {
-  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(rt.count))));
   const double spacing = g.get_double("spacing"), jitter = g.get_double("jitter");
   SplitMix rng(seed * 0x100000001B3ULL + static_cast<uint64_t>(group_index) * 7919ULL + 17ULL);
   for (int k = 0; k < rt.count; ++k) {
-    const int row = k / side, col = k % side;
-    const int rows = (rt.count + side - 1) / side;
-    Vec3 p = rt.start + Vec3((col - (side - 1) / 2.0) * spacing, (row - (rows - 1) / 2.0) * spacing, 0.0);
+    Vec3 p = rt.start + lattice_offset(k, rt.count, spacing);
     for (int a = 0; a < 3; ++a) p[a] += jitter * (2.0 * rng.uniform() - 1.0);
     RobotState x;
     x.p = p;
@@ -43,6 +41,20 @@ void start_lattice(const Params& g, const GroupRuntime& rt, uint64_t seed, int g
 }
 
 }  // namespace
+
+// Rows of ceil(sqrt(count)) robots, the last row possibly short; rows and columns centred on the start.
+Vec3 lattice_offset(int k, int count, double spacing) {
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
+  const int rows = (count + side - 1) / side;
+  const int row = k / side, col = k % side;
+  return Vec3((col - (side - 1) / 2.0) * spacing, (row - (rows - 1) / 2.0) * spacing, 0.0);
+}
+
+double lattice_radius(int count, double spacing) {
+  double r = 0.0;
+  for (int k = 0; k < count; ++k) r = std::max(r, lattice_offset(k, count, spacing).norm());
+  return r;
+}
 
 SceneRuntime::SceneRuntime(const LoadedScene& scene, const Registry& registry, int threads, int only_group)
     : registry_(registry) {
@@ -104,6 +116,7 @@ void SceneRuntime::read_settings(const Params& s) {
   const Params& success = s.get_section("success");
   o.centroid_tolerance = success.get_double("centroid_tolerance");
   o.robot_tolerance = success.get_double("robot_tolerance");
+  o.lattice_margin = success.get_double("lattice_margin");
   o.steady_tolerance = s.get_section("metrics").get_double("steady_velocity_tolerance");
   o.record_every = s.get_section("output").get_int("record_every");
   plant_ = Plant(o.limits.u_max, o.limits.v_max);
@@ -139,6 +152,8 @@ void SceneRuntime::build_groups(const Params& s, const SceneInfo& info, int only
     rt.count = static_cast<int>(g.get_int("count"));
     rt.start = g.get_vec3("start");
     rt.goal = g.get_vec3("goal");
+    rt.lattice_radius = lattice_radius(rt.count, g.get_double("spacing"));
+    rt.goal_tolerance = std::max(settings_.robot_tolerance, rt.lattice_radius + settings_.lattice_margin);
     SceneInfo ginfo = info;
     ginfo.group = rt.name;
     ginfo.group_index = gi;

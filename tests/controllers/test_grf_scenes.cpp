@@ -1,10 +1,14 @@
 // End-to-end checks of the paper's controller in scenes: a head-on encounter,
-// the door scene (the shipped preset and the paper's verbatim), and the
-// steady-state spacing in open space.
+// the door scene (the shipped preset and the paper's verbatim), the steady-state
+// spacing in open space, the real experiment's meeting (tello) and a 36-robot
+// flock through the doors under the success rule.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "gibbsflock/run.hpp"
+#include "gibbsflock/scene_runtime.hpp"
 #include "gibbsflock/simulator.hpp"
 #include "support/plugin_test.hpp"
 
@@ -100,4 +104,77 @@ TEST(GrfScenes, OpenSpaceSpacingWithinFivePercentOfRf) {
   EXPECT_NEAR(nn, 0.421, 0.05 * 0.421);
   EXPECT_GT(m["groups"]["flock"]["steady_samples"].get<int64_t>(), 1000);
   EXPECT_EQ(collisions(m), 0);
+}
+
+// The paper's real experiment (Sec. IV-B): the Tello pairs avoid each other behind the wall at
+// t = 26-32 s. The groups' closest approach must fall in that window, with the other group in
+// sensing range (centre distance <= r_s + r_c = 0.8736 m: it is a dynamic beta-point), and the run
+// must stay free of collisions and succeed (seeds 1-5, about 0.2 s each).
+TEST(GrfScenes, TelloGroupsMeetBehindTheWallAtTwentySixToThirtyTwoSeconds) {
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    SceneOptions o;
+    o.seed = seed;
+    const LoadedScene scene = load_scene(kScenes + "/tello.yaml", o, gibbsflock::testing::registry());
+    RunOptions ro;
+    ro.keep_trajectory = true;
+    const RunResult r = run_scene(scene, gibbsflock::testing::registry(), ro);
+    const Trajectory& tr = r.trajectory;
+    const std::vector<RobotResult>& robots = r.metrics.robots;
+    ASSERT_EQ(static_cast<size_t>(tr.robots), robots.size());
+    double closest = kNever, when = -1.0;
+    for (size_t k = 0; k < tr.t.size(); ++k) {
+      const RobotState* x = &tr.states[k * robots.size()];
+      for (size_t i = 0; i < robots.size(); ++i)
+        for (size_t j = i + 1; j < robots.size(); ++j)
+          if (robots[i].group != robots[j].group && (x[i].p - x[j].p).norm() < closest) {
+            closest = (x[i].p - x[j].p).norm();
+            when = tr.t[k];
+          }
+    }
+    EXPECT_GE(when, 26.0) << "seed " << seed;
+    EXPECT_LE(when, 32.0) << "seed " << seed;
+    EXPECT_LE(closest, 0.7736 + 0.1) << "seed " << seed;
+    EXPECT_NEAR(r.metrics.overall.r_dynamic_min, closest, 1e-12) << "seed " << seed;  // seen as beta-points
+    EXPECT_EQ(r.metrics.collision_events, 0) << "seed " << seed;
+    EXPECT_TRUE(r.success) << "seed " << seed << ": " << r.metrics_json;
+  }
+}
+
+// A 36-robot flock through the door scene's purple openings (goal 1 m in from the arena's end wall so the
+// 6 x 6 flock fits). It ends with its centroid on the goal and its robots about 1.05 m out, within
+// R_g + lattice_margin = 2.5 sqrt(2) 0.421 + 0.3 = 1.79 m but not within robot_tolerance's 0.75 m: the
+// rule scales with the flock, and the old rule would have failed the run.
+TEST(GrfScenes, ThirtySixRobotsThroughTheDoorsMeetTheScaledSuccessRule) {
+  const std::string text = R"(name: doors_36
+time: {dt: 0.05, duration: 90.0}
+robot: {radius: 0.12, v_max: 0.3, u_max: 0.4, sensing_radius: 0.4631}
+arena: {min: [0, -3, 0], max: [16, 3, 3]}
+obstacles:
+  - type: door_walls
+    walls:
+      - {x: 5, openings: [{tag: purple, y: -1.5, z: 1.2}, {tag: orange, y: 1.5, z: 1.2}]}
+      - {x: 11, openings: [{tag: purple, y: 1.5, z: 1.2}, {tag: orange, y: -1.5, z: 1.2}]}
+  - type: cylinders
+    cylinders: [{center: [8, 1.2], radius: 0.15}, {center: [8, -1.2], radius: 0.15}]
+groups:
+  - name: flock
+    count: 36
+    start: [1.5, -1.5, 1.2]
+    spacing: 0.421
+    goal: [14, 1.5, 1.2]
+    reference:
+      type: waypoints
+      speed: 0.25
+      points: [[1.5, -1.5, 1.2], [4, -1.5, 1.2], [6, -1.5, 1.2], [10, 1.5, 1.2], [12, 1.5, 1.2], [14, 1.5, 1.2]]
+    controller: grf_heuristic
+)";
+  const json m = fly(load_scene_text(text, "doors_36.yaml", kScenes, {}, gibbsflock::testing::registry()));
+  const json& g = m["groups"]["flock"];
+  EXPECT_EQ(collisions(m), 0) << m["collisions"].dump();
+  EXPECT_NEAR(g["goal_tolerance"].get<double>(), lattice_radius(36, 0.421) + 0.3, 1e-12);
+  EXPECT_LE(g["final_centroid_goal_distance"].get<double>(), 0.3);
+  EXPECT_GT(g["final_max_robot_goal_distance"].get<double>(), 0.75);  // the old rule fails
+  EXPECT_LE(g["final_max_robot_goal_distance"].get<double>(), g["goal_tolerance"].get<double>());
+  EXPECT_TRUE(g["at_goal"].get<bool>()) << g.dump();
+  EXPECT_TRUE(m["success"].get<bool>());
 }

@@ -368,3 +368,66 @@ TEST(Metrics, OverallAveragesRobotsAndGroups) {
   for (int k = 0; k <= 4; ++k) lag += 0.02 * k;
   EXPECT_NEAR(m.groups.at(0).r_dev_centroid, lag / 5, 1e-12);
 }
+
+// R_g by hand (spacing s): one robot sits on the centre; 2 = a row at (±s/2, 0); 4 = 2 x 2 at
+// (±s/2, ±s/2); 8 = 3 x 3 less a corner, three corners still at (±s, ±s); 36 = 6 x 6, corners at ±2.5 s.
+TEST(SuccessRule, LatticeRadiusByHand) {
+  const double s = 0.421;
+  EXPECT_EQ(lattice_radius(1, s), 0.0);
+  EXPECT_NEAR(lattice_radius(2, s), s / 2, 1e-15);
+  EXPECT_NEAR(lattice_radius(4, s), s / std::sqrt(2.0), 1e-15);
+  EXPECT_NEAR(lattice_radius(8, s), std::sqrt(2.0) * s, 1e-15);
+  EXPECT_NEAR(lattice_radius(36, s), 2.5 * std::sqrt(2.0) * s, 1e-15);
+  EXPECT_EQ(lattice_offset(8, 9, s), Vec3(s, s, 0));  // the ninth robot of a full 3 x 3: a corner
+}
+
+// The runtime's start positions (no jitter) are the lattice: the farthest robot from the start is
+// R_g away, and the group's tolerance is max(robot_tolerance, R_g + lattice_margin).
+TEST(SuccessRule, GroupToleranceFromTheStartLattice) {
+  for (int count : {1, 4, 8, 36}) {
+    const LoadedScene scene =
+        load_scene_text(scene_text(count), "metrics.yaml", kScenes, {}, gibbsflock::testing::registry());
+    const Simulation sim(scene, gibbsflock::testing::registry(), 1);
+    const GroupRuntime& g = sim.scene().groups().at(0);
+    double farthest = 0.0;
+    for (const RobotState& x : sim.scene().start_states()) farthest = std::max(farthest, (x.p - g.start).norm());
+    EXPECT_NEAR(g.lattice_radius, farthest, 1e-12) << count << " robots";
+    EXPECT_NEAR(g.lattice_radius, lattice_radius(count, 0.4), 1e-15) << count << " robots";
+    EXPECT_DOUBLE_EQ(g.goal_tolerance, std::max(0.75, g.lattice_radius + 0.3)) << count << " robots";
+  }
+}
+
+// Every robot comes in on a circle around the goal (the centroid on it) to 0.9 m, 0.1 m per sample
+// from 1.4 m. 16 robots (4 x 4 at 0.4 m: R_g = 0.6 sqrt(2) = 0.849 m, tolerance 1.149 m) pass, first
+// at 1.1 m (k = 3); a pair (R_g = 0.2 m, so robot_tolerance's 0.75 m) never does. With
+// lattice_margin 0 the 16 have 0.849 m and fail at 0.9 m too.
+TEST(SuccessRule, RobotAtNinetyCentimetresPassesForALargeGroupOnly) {
+  struct Case {
+    int count;
+    std::string extra;
+    double tolerance;
+    bool at_goal;
+  };
+  const double big = 0.6 * std::sqrt(2.0);
+  for (const Case& c : {Case{16, "", big + 0.3, true}, Case{2, "", 0.75, false},
+                        Case{16, "success: {lattice_margin: 0}\n", big, false}}) {
+    Driver d(scene_text(c.count, c.extra));
+    const Vec3 goal = d.group(0).goal;
+    const RunMetrics m = d.run(8, [&](int k, double, Sample& s) {
+      const double r = std::max(0.9, 1.4 - 0.1 * k);
+      for (int i = 0; i < c.count; ++i) {
+        const double a = 2.0 * M_PI * i / c.count;
+        s.x[static_cast<size_t>(i)].p = goal + r * Vec3(std::cos(a), std::sin(a), 0);
+      }
+    });
+    const GroupResult& g = m.groups.at(0);
+    const std::string label = std::to_string(c.count) + " robots " + c.extra;
+    EXPECT_NEAR(g.goal_tolerance, c.tolerance, 1e-12) << label;
+    EXPECT_NEAR(g.final_max_robot_goal_distance, 0.9, 1e-12) << label;
+    EXPECT_NEAR(g.final_centroid_goal_distance, 0.0, 1e-12) << label;
+    EXPECT_EQ(g.at_goal, c.at_goal) << label;
+    EXPECT_EQ(m.success, c.at_goal) << label;
+    EXPECT_EQ(g.time_to_goal.has_value(), c.at_goal) << label;
+    if (c.at_goal && g.time_to_goal) EXPECT_NEAR(*g.time_to_goal, 3 * d.dt(), 1e-12) << label;
+  }
+}

@@ -41,6 +41,7 @@ struct GroupResult {
   std::optional<double> steady_nn_distance;  // mean nearest-neighbour distance in steady state
   int64_t steady_samples = 0;
   double final_centroid_goal_distance = 0.0, final_max_robot_goal_distance = 0.0;
+  double goal_tolerance = 0.0;  // the robots' distance allowed by the success rule (0: not in the file read)
   std::optional<double> time_to_goal;
   bool at_goal = false;
   std::string reference_type;

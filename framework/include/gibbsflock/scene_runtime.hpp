@@ -27,10 +27,20 @@ struct GroupRuntime {
   int count = 0;
   Vec3 start = Vec3::Zero();
   Vec3 goal = Vec3::Zero();
+  double lattice_radius = 0.0;  // R_g: of the start lattice (lattice_radius() below)
+  // Every robot must end within this of the goal: max(robot_tolerance, R_g + lattice_margin), so a
+  // flock wider than robot_tolerance can succeed at its own size.
+  double goal_tolerance = 0.0;
   std::string controller_type;
   Owned<Reference> reference;
   double reference_build_seconds = 0.0;  // wall time to build the reference (planning time for planners)
 };
+
+// The start lattice: a square in the horizontal plane, centred on the group's start. Robot k's
+// nominal offset from the centre (before the seeded jitter), and R_g, the largest distance of a
+// nominal position from the centre (0 for one robot).
+Vec3 lattice_offset(int k, int count, double spacing);
+double lattice_radius(int count, double spacing);
 
 // "group G, robot i (#k of the group), step s (t = ... s)": where a run error happened.
 std::string robot_at(const GroupRuntime& g, int robot, int64_t step, double t);
@@ -44,7 +54,7 @@ struct SceneSettings {
   int64_t total_steps = 0;
   Limits limits;
   Vec3 arena_min = Vec3::Zero(), arena_max = Vec3::Zero();
-  double centroid_tolerance = 0.3, robot_tolerance = 0.75, steady_tolerance = 0.02;
+  double centroid_tolerance = 0.3, robot_tolerance = 0.75, lattice_margin = 0.3, steady_tolerance = 0.02;
   double control_budget = 0.0;  // [s]; 0: none
   bool fail_over_budget = false;
   int64_t record_every = 1;
