@@ -29,6 +29,15 @@ template <class D>
 Dist<D> dist(D& d) {
   return {d};
 }
+// A field added to schema 1 later: files written before it read back as 0.
+template <class D>
+struct Added {
+  D& value;
+};
+template <class D>
+Added<D> added(D& d) {
+  return {d};
+}
 template <class O>
 Opt<O> opt(O& o) {
   return {o};
@@ -41,6 +50,7 @@ struct Writer {
     j[key] = v;
   }
   void field(const char* key, Dist<const double> d) { j[key] = std::isfinite(d.value) ? json(d.value) : json(nullptr); }
+  void field(const char* key, Added<const double> a) { j[key] = a.value; }
   void field(const char* key, Opt<const std::optional<double>> o) { j[key] = o.value ? json(*o.value) : json(nullptr); }
   template <class T, class... Rest>
   void operator()(const char* key, const T& v, const Rest&... rest) {
@@ -55,6 +65,7 @@ struct Reader {
   void field(const char* key, T& v) {
     v = j.at(key).get<T>();
   }
+  void field(const char* key, Added<double> a) { a.value = j.contains(key) ? j.at(key).get<double>() : 0.0; }
   void field(const char* key, Dist<double> d) {
     const json& v = j.at(key);
     d.value = v.is_number() ? v.get<double>() : kNever;
@@ -93,7 +104,8 @@ const auto group_fields = [](auto& io, auto& g) {
      "r_static_min", dist(g.r_static_min), "r_dynamic_min", dist(g.r_dynamic_min),
      "r_inter_min", dist(g.r_inter_min), "steady_nn_distance", opt(g.steady_nn_distance),
      "steady_samples", g.steady_samples, "final_centroid_goal_distance", g.final_centroid_goal_distance,
-     "final_max_robot_goal_distance", g.final_max_robot_goal_distance, "time_to_goal", opt(g.time_to_goal),
+     "final_max_robot_goal_distance", g.final_max_robot_goal_distance, "goal_tolerance", added(g.goal_tolerance),
+     "time_to_goal", opt(g.time_to_goal),
      "at_goal", g.at_goal, "reference_type", g.reference_type, "reference_build_seconds", g.reference_build_seconds);
 };
 
