@@ -106,7 +106,7 @@ endforeach()
 
 # SIGINT/SIGTERM, a full disk and a recording that cannot fit (docs/results.md).
 add_test(NAME honest_ends COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/honest_ends.sh $<TARGET_FILE:gibbsflock_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(honest_ends PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
+set_tests_properties(honest_ends PROPERTIES TIMEOUT ${gibbsflock_test_timeout} SKIP_RETURN_CODE 77)
 
 # The bad-input catalogue (tests/bad_inputs/*.yaml).
 add_test(NAME bad_input_catalogue

@@ -73,5 +73,8 @@ if mount -t tmpfs -o size=2500k tmpfs "$WORK/small" 2>/dev/null; then
   check "disk full: no temporary file left" bash -c "! ls '$d'/*.tmp 2>/dev/null | grep -q ."
 else
   echo "skipped: the full-disk case needs root to mount a tmpfs"
+  skipped=1
 fi
+# 77 (ctest's SKIP_RETURN_CODE for this test): every other case passed, the full-disk case did not run.
+[ "$fail" = 0 ] && [ "${skipped:-0}" = 1 ] && exit 77
 exit $fail
