@@ -69,7 +69,7 @@ std::vector<PluginCase> cases(const std::string& kind) {
 
 std::vector<PluginCase> all_cases() {
   std::vector<PluginCase> out;
-  for (const char* kind : {"energy", "sampler", "obstacle", "reference", "controller"}) {
+  for (const char* kind : {"energy", "sampler", "obstacle", "reference", "controller", "sensing"}) {
     for (PluginCase c : cases(kind)) {
       c.label = std::string(kind) + "_" + c.label;
       out.push_back(std::move(c));
