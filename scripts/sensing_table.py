@@ -24,14 +24,15 @@ SETTINGS = [
     ("delay 50 ms", ["sensing.delay=0.05"]),
     ("delay 100 ms", ["sensing.delay=0.1"]),
     ("delay 200 ms", ["sensing.delay=0.2"]),
-    ("delay 200 ms, extrapolated", ["sensing.delay=0.2", "sensing.extrapolate=true"]),
+    ("delay 100 ms, as heard", ["sensing.delay=0.1", "sensing.extrapolate=false"]),
+    ("delay 200 ms, as heard", ["sensing.delay=0.2", "sensing.extrapolate=false"]),
     ("loss 10 %", ["sensing.packet_loss=0.1"]),
     ("loss 30 %", ["sensing.packet_loss=0.3"]),
     ("loss 50 %", ["sensing.packet_loss=0.5"]),
     ("doors_noisy (1 cm, 50 ms, 5 %)", ["sensing.position_noise=0.01", "sensing.velocity_noise=0.01",
                                        "sensing.delay=0.05", "sensing.packet_loss=0.05"]),
-    ("doors_noisy, extrapolated", ["sensing.position_noise=0.01", "sensing.velocity_noise=0.01",
-                                   "sensing.delay=0.05", "sensing.packet_loss=0.05", "sensing.extrapolate=true"]),
+    ("doors_noisy, as heard", ["sensing.position_noise=0.01", "sensing.velocity_noise=0.01",
+                               "sensing.delay=0.05", "sensing.packet_loss=0.05", "sensing.extrapolate=false"]),
 ]
 
 

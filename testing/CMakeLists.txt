@@ -11,6 +11,7 @@ add_library(gibbsflock_testing STATIC
   src/contracts_sampler.cpp
   src/contracts_obstacle.cpp
   src/contracts_controller.cpp
+  src/contracts_sensing.cpp
   src/contracts_params.cpp
   src/plugin_cases.cpp)
 add_library(gibbsflock::testing ALIAS gibbsflock_testing)

@@ -46,8 +46,9 @@ class NoisySensing final : public SensingModel {
          &NoisySensing::max_age_},
         {ParamSpec::boolean("obstacle_noise", true, "apply the position and velocity noise to moving obstacles too"),
          &NoisySensing::obstacle_noise_},
-        {ParamSpec::boolean("extrapolate", false,
-                            "perceive a delayed or held state moved forward by its age at its heard velocity"),
+        {ParamSpec::boolean("extrapolate", true,
+                            "perceive a delayed or held state moved forward by its age at its heard velocity "
+                            "(false: where it was when measured)"),
          &NoisySensing::extrapolate_},
     };
     return b;
@@ -197,7 +198,7 @@ class NoisySensing final : public SensingModel {
   }
 
   double position_noise_ = 0.0, velocity_noise_ = 0.0, packet_loss_ = 0.0, max_age_ = 0.5;
-  bool obstacle_noise_ = true, extrapolate_ = false;
+  bool obstacle_noise_ = true, extrapolate_ = true;
   double delay_s_ = 0.0;  // as declared; delay_ in steps
   int delay_ = 0;
   double dt_ = 0.05;

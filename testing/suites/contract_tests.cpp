@@ -179,6 +179,17 @@ TEST_P(ControllerContract, Deterministic) { kept_by_two<Controller>(GetParam(), 
 TEST_P(ControllerContract, NoAllocationAfterWarmUp) { kept<Controller>(GetParam(), controller_no_allocation); }
 INSTANTIATE_TEST_SUITE_P(Plugins, ControllerContract, ::testing::ValuesIn(cases("controller")), label);
 
+// ---- sensing models ----
+
+class SensingContract : public ::testing::TestWithParam<PluginCase> {};
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(SensingContract);
+TEST_P(SensingContract, ViewsWithinTheTruth) { kept<SensingModel>(GetParam(), sensing_within_truth); }
+TEST_P(SensingContract, IndependentOfTheObserversOrder) {
+  kept_by_two<SensingModel>(GetParam(), sensing_order_independent);
+}
+TEST_P(SensingContract, NoAllocationAfterWarmUp) { kept<SensingModel>(GetParam(), sensing_no_allocation); }
+INSTANTIATE_TEST_SUITE_P(Plugins, SensingContract, ::testing::ValuesIn(cases("sensing")), label);
+
 // ---- every plugin: its parameters survive config.yaml ----
 
 class ParamsContract : public ::testing::TestWithParam<PluginCase> {};

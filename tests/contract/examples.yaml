@@ -59,3 +59,11 @@ grf_predictive:
   - ../../scenarios/controllers/grf_uniform.yaml
 olfati_saber: [../../scenarios/controllers/olfati_saber.yaml]
 vasarhelyi: [../../scenarios/controllers/vasarhelyi.yaml]
+
+# sensing models: noisy's defaults are exact (the sensing contracts skip it), so
+# also the settings the scenes use and a lossy one with short memory
+noisy:
+  - {}
+  - {position_noise: 0.02, velocity_noise: 0.02, delay: 0.1, packet_loss: 0.1}
+  - {position_noise: 0.01, delay: 0.05, extrapolate: false}
+  - {packet_loss: 0.3, max_age: 0.2, obstacle_noise: false}

@@ -20,7 +20,8 @@ namespace {
 namespace kit = gibbsflock::testing;
 
 const char* const kBroken[] = {"broken_energy", "bad_default_energy", "faulty_energy",     "broken_sampler",
-                               "overrun_sampler", "broken_obstacle",  "broken_controller", "nan_controller"};
+                               "overrun_sampler", "broken_obstacle",  "broken_controller", "nan_controller",
+                               "broken_sensing"};
 
 // The shipped plugins and the broken ones (loaded one by one: the test folder
 // also holds a duplicate type and libraries that must not load).
@@ -178,6 +179,40 @@ TEST(ContractKit, ControllerNoAllocationReportsAHeapBufferPerCall) {
                                             options()));
 }
 
+// ---- sensing models ----
+
+TEST(ContractKit, SensingWithinTruthReportsAStranger) {
+  expect_reported(kit::sensing_within_truth(*build<SensingModel>("{type: broken_sensing, fault: hears_strangers}"),
+                                            options()),
+                  "which is not among its true neighbours");
+  expect_kept(kit::sensing_within_truth(*build<SensingModel>("{type: broken_sensing, fault: order_dependent}"), options()));
+  expect_kept(kit::sensing_within_truth(
+      *build<SensingModel>("{type: noisy, position_noise: 0.02, delay: 0.1, packet_loss: 0.2}"), options()));
+}
+
+TEST(ContractKit, SensingOrderIndependentReportsSharedState) {
+  auto a = build<SensingModel>("{type: broken_sensing, fault: order_dependent}");
+  auto b = build<SensingModel>("{type: broken_sensing, fault: order_dependent}");
+  expect_reported(kit::sensing_order_independent(*a, *b, options()), "when the observers are asked in another order");
+  auto c = build<SensingModel>("{type: noisy, position_noise: 0.02, velocity_noise: 0.01, delay: 0.1, packet_loss: 0.2}");
+  auto d = build<SensingModel>("{type: noisy, position_noise: 0.02, velocity_noise: 0.01, delay: 0.1, packet_loss: 0.2}");
+  expect_kept(kit::sensing_order_independent(*c, *d, options()));
+}
+
+TEST(ContractKit, SensingNoAllocationReportsAHeapBufferPerView) {
+  if (!kit::allocation_counting()) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  expect_reported(kit::sensing_no_allocation(*build<SensingModel>("{type: broken_sensing, fault: allocates}"), options()),
+                  "view() allocated");
+  expect_kept(kit::sensing_no_allocation(*build<SensingModel>("{type: noisy, delay: 0.1, packet_loss: 0.3}"), options()));
+}
+
+TEST(ContractKit, SensingContractsSkipAnExactModel) {
+  auto a = build<SensingModel>("{type: exact}");
+  auto b = build<SensingModel>("{type: exact}");
+  EXPECT_FALSE(kit::sensing_within_truth(*a, options()).skipped.empty());
+  EXPECT_FALSE(kit::sensing_order_independent(*a, *b, options()).skipped.empty());
+}
+
 // ---- the suites, through the executable ----
 
 // gibbsflock_contract_tests over a folder of the broken plugins fails exactly
@@ -213,12 +248,16 @@ TEST(ContractKit, TheSuitesReportTheBrokenPlugins) {
       "ObstacleContract.DynamicObstacles/broken_obstacle_3",
       "ControllerContract.FiniteOnRandomCliques/faulty_controller",
       "ControllerContract.Deterministic/broken_controller",
+      "SensingContract.ViewsWithinTheTruth/broken_sensing",
+      "SensingContract.IndependentOfTheObserversOrder/broken_sensing_2",
   };
   for (const auto& name : failing)
     EXPECT_NE(out.find("[  FAILED  ] Plugins/" + name), std::string::npos) << name << "\n" << out;
   if (kit::allocation_counting()) {
     EXPECT_NE(out.find("[  FAILED  ] Plugins/ControllerContract.NoAllocationAfterWarmUp/broken_controller_2"),
               std::string::npos)
+        << out;
+    EXPECT_NE(out.find("[  FAILED  ] Plugins/SensingContract.NoAllocationAfterWarmUp/broken_sensing_3"), std::string::npos)
         << out;
   }
   // ... and not the others (the wrong gradient still adds, the overrun stays finite).

@@ -98,6 +98,35 @@ TEST(GrfScenes, DoorsNoisyWithoutViolationOverTenSeeds) {
   }
 }
 
+// Delay-robust by default: 2 cm / 2 cm/s noise, 100 ms delay, 10 % loss on the
+// doors and on the four-way crossing (32 robots). Heard states are extrapolated
+// by their age and the filter widens its distance by it (docs/sensing.md,
+// "Delay"): no violation, success, and on doors r_dev near the exact run's
+// 0.29 m (as heard, without extrapolation, it is 0.56 m). scripts/delay_table.py
+// has seeds 1-10.
+TEST(GrfScenes, DelayedLossyNoisySensingStaysSafeOnDoorsAndTheCrossing) {
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    SceneOptions o;
+    o.seed = seed;
+    for (const char* s : {"sensing.position_noise=0.02", "sensing.velocity_noise=0.02", "sensing.delay=0.1",
+                          "sensing.packet_loss=0.1"})
+      o.overrides.push_back(parse_override(s));
+    const json doors = fly(load_scene(kScenes + "/doors.yaml", o, gibbsflock::testing::registry()));
+    SceneOptions c;
+    c.seed = seed;
+    const json crossing = fly(load_scene(kScenes + "/crossing_noisy.yaml", c, gibbsflock::testing::registry()));
+    for (const json* m : {&doors, &crossing}) {
+      const std::string at = std::string(m == &doors ? "doors" : "crossing_noisy") + " seed " + std::to_string(seed);
+      EXPECT_EQ(collisions(*m), 0) << at << ": " << (*m)["collisions"].dump();
+      EXPECT_TRUE((*m)["success"].get<bool>()) << at << ": " << (*m)["groups"].dump();
+      EXPECT_NEAR((*m)["sensing"]["loss_rate"].get<double>(), 0.10, 0.01) << at;
+      EXPECT_TRUE((*m)["sensing"]["extrapolate"].get<bool>()) << at;
+    }
+    EXPECT_LT(doors["overall"]["r_dev"].get<double>(), 0.34) << "seed " << seed;
+    EXPECT_LT(crossing["overall"]["r_dev"].get<double>(), 0.42) << "seed " << seed;
+  }
+}
+
 TEST(GrfScenes, OpenSpaceSpacingWithinFivePercentOfRf) {
   const json m = fly(load_scene(kScenes + "/open_space.yaml", {}, gibbsflock::testing::registry()));
   const double nn = m["groups"]["flock"]["steady_nn_distance"].get<double>();

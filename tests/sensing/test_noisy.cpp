@@ -100,7 +100,7 @@ TEST(Noisy, PositionAndVelocityNoiseHaveTheDeclaredSigma) {
 }
 
 TEST(Noisy, DelayShowsTheStateOfDelayStepsAgo) {
-  const LoadedScene s = load(scene("{delay: 0.1}"));
+  const LoadedScene s = load(scene("{delay: 0.1, extrapolate: false}"));
   Simulation sim(s, gibbsflock::testing::registry(), 1);
   std::vector<std::vector<RobotState>> past;
   for (int k = 0; k < 30; ++k) {
@@ -122,7 +122,7 @@ TEST(Noisy, DelayShowsTheStateOfDelayStepsAgo) {
 }
 
 TEST(Noisy, ExtrapolationMovesAHeardStateByItsAge) {
-  const LoadedScene s = load(scene("{delay: 0.1, extrapolate: true}"));
+  const LoadedScene s = load(scene("{delay: 0.1}"));  // extrapolate: true is the default
   Simulation sim(s, gibbsflock::testing::registry(), 1);
   std::vector<std::vector<RobotState>> past;
   int64_t checked = 0;
@@ -144,7 +144,7 @@ TEST(Noisy, ExtrapolationMovesAHeardStateByItsAge) {
 }
 
 TEST(Noisy, LostPacketsReuseTheLastStateWithItsAge) {
-  const LoadedScene s = load(scene("{packet_loss: 0.3, max_age: 0.5}"));
+  const LoadedScene s = load(scene("{packet_loss: 0.3, max_age: 0.5, extrapolate: false}"));
   Simulation sim(s, gibbsflock::testing::registry(), 1);
   // What each robot last heard of each other robot: (step, state).
   std::map<std::pair<int, int>, std::pair<int64_t, RobotState>> last;
@@ -338,8 +338,10 @@ TEST(Noisy, UnknownOrMisplacedKeysAreErrors) {
 
 TEST(Noisy, DoorsNoisyCountersAndBytesAreTheSameWithOneAndTwoThreads) {
   // The counters of main 572a223 (before sensing became a plugin), seed 1: the
-  // same seeded counter-based streams give the same run.
-  const RunFiles one = run_doors_noisy(1, {}, "doors_noisy_t1"), two = run_doors_noisy(2, {}, "doors_noisy_t2");
+  // same seeded counter-based streams give the same run, with the states as
+  // heard and no age margin (the defaults before delay-robustness).
+  const std::vector<std::string> before = {"sensing.extrapolate=false", "groups.*.controller.safety_filter.age_margin=false"};
+  const RunFiles one = run_doors_noisy(1, before, "doors_noisy_t1"), two = run_doors_noisy(2, before, "doors_noisy_t2");
   ASSERT_FALSE(one.trajectory.empty());
   EXPECT_EQ(one.trajectory, two.trajectory);
   EXPECT_EQ(one.metrics, two.metrics);
@@ -354,7 +356,8 @@ TEST(Noisy, DoorsNoisyCountersAndBytesAreTheSameWithOneAndTwoThreads) {
   EXPECT_EQ(st["delay"].get<double>(), 0.05);
   EXPECT_EQ(one.metrics["collision_events"].get<int64_t>(), 0);
   // 16 robots: above the parallel threshold, so two threads really perceive in parallel.
-  const std::vector<std::string> sixteen = {"groups.*.count=8"};
+  std::vector<std::string> sixteen = before;
+  sixteen.push_back("groups.*.count=8");
   const RunFiles a = run_doors_noisy(1, sixteen, "doors_noisy16_t1"), b = run_doors_noisy(2, sixteen, "doors_noisy16_t2");
   ASSERT_GE(16, Simulation::parallel_threshold());
   EXPECT_EQ(a.trajectory, b.trajectory);
@@ -363,6 +366,12 @@ TEST(Noisy, DoorsNoisyCountersAndBytesAreTheSameWithOneAndTwoThreads) {
   EXPECT_EQ(a.metrics["sensing"]["states_lost"].get<int64_t>(), 4546);
   EXPECT_EQ(a.metrics["sensing"]["states_held"].get<int64_t>(), 4530);
   EXPECT_EQ(a.metrics["sensing"]["states_dropped"].get<int64_t>(), 16);
+  // The defaults (extrapolated, age margin) are as reproducible, and differ.
+  const RunFiles d1 = run_doors_noisy(1, {}, "doors_noisy_d1"), d2 = run_doors_noisy(2, {}, "doors_noisy_d2");
+  EXPECT_EQ(d1.trajectory, d2.trajectory);
+  EXPECT_EQ(d1.metrics, d2.metrics);
+  EXPECT_NE(d1.trajectory, one.trajectory);
+  EXPECT_TRUE(d1.metrics["sensing"]["extrapolate"].get<bool>());
 }
 
 TEST(Noisy, RobotNodesRunTheModelAndGiveTheInProcessCommands) {

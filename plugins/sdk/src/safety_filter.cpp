@@ -18,6 +18,11 @@ const ParamBindings<SafetyFilter>& SafetyFilter::bindings() {
       {ParamSpec::positive("horizon", 0.5, "s", "how long the candidate is held for the check"), &SafetyFilter::horizon_},
       {ParamSpec::real("margin", 0.03, "m", 0.0, inf, "extra distance beyond the safety distance"),
        &SafetyFilter::margin_},
+      {ParamSpec::boolean("age_margin", true,
+                          "widen the safety distance to a heard state of age a by u_max (a t + a^2/2) at time t "
+                          "of the check: how far it may have left its constant-velocity extrapolation since it "
+                          "was measured (0 with exact sensing)"),
+       &SafetyFilter::age_margin_},
       {ParamSpec::choice("fallback", "best_sampled", {"best_sampled", "braking", "uniform"},
                          "when no sampled candidate passes: best_sampled keeps the sampled candidate of "
                          "largest clearance (docs/algorithm.md); braking also tries full braking -u_max v/|v|; "
@@ -97,13 +102,14 @@ void SafetyFilter::select_threats(const Observation& obs, const Steps& st, Scrat
   s.threat_robots.clear();
   s.threat_obstacles.clear();
   for (size_t j = 1; j < obs.clique.size(); ++j) {
-    const RobotState& o = obs.clique[j].state;
-    if ((self.state.p - o.p).norm() - own - reach * o.v.norm() - 2.0 * lim.radius < slack)
+    const Agent& o = obs.clique[j];
+    const double safe = 2.0 * lim.radius + drift(o.age, reach, lim);
+    if ((self.state.p - o.state.p).norm() - own - reach * o.state.v.norm() - safe < slack)
       s.threat_robots.push_back(static_cast<int>(j));
   }
   for (size_t k = 0; k < self.obstacles.size(); ++k) {
     const BetaPoint& b = self.obstacles[k];
-    const double safe = b.dynamic ? lim.radius + b.radius : lim.radius;
+    const double safe = b.dynamic ? lim.radius + b.radius + drift(b.age, reach, lim) : lim.radius;
     const double moves = b.dynamic ? reach * b.v.norm() : 0.0;
     if ((self.state.p - b.p).norm() - own - moves - safe < slack) s.threat_obstacles.push_back(static_cast<int>(k));
   }
@@ -129,17 +135,25 @@ double SafetyFilter::clearance(const Observation& obs, const Plant& plant, const
     x = plant.step(x, u, st.dt).next;  // the host's own plant
     const double tau = k * st.dt;
     for (int j : s.threat_robots) {
-      const RobotState& o = obs.clique[static_cast<size_t>(j)].state;
-      c = std::min(c, (p - (o.p + tau * o.v)).norm() - 2.0 * lim.radius);
+      const Agent& o = obs.clique[static_cast<size_t>(j)];
+      c = std::min(c, (p - (o.state.p + tau * o.state.v)).norm() - 2.0 * lim.radius - drift(o.age, tau, lim));
     }
     for (int kb : s.threat_obstacles) {
       const BetaPoint& b = self.obstacles[static_cast<size_t>(kb)];
       const Vec3 q = b.dynamic ? Vec3(b.p + tau * b.v) : b.p;
-      const double safe = b.dynamic ? lim.radius + b.radius : lim.radius;
+      const double safe = b.dynamic ? lim.radius + b.radius + drift(b.age, tau, lim) : lim.radius;
       c = std::min(c, (p - q).norm() - safe);
     }
   }
   return c;
+}
+
+// A state measured `age` ago, extrapolated at constant velocity, may be off by
+// up to u_max (age tau + age^2 / 2) at tau after now if it accelerated at u_max
+// since: the part of the uncertainty that the delay adds (0 for exact states).
+double SafetyFilter::drift(double age, double tau, const Limits& lim) const {
+  if (!age_margin_ || !(age > 0.0)) return 0.0;
+  return lim.u_max * (age * tau + 0.5 * age * age);
 }
 
 // Moves the candidates among the first n columns whose clearance passes the

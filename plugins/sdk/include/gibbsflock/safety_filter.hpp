@@ -39,7 +39,9 @@ class GIBBSFLOCK_SDK_LOCAL SafetyFilter {
   // path over the filter horizon, integrated with `plant` and the
   // observation's dt, comes within the safety distance + margin of a
   // constant-velocity prediction of a clique neighbour (2 r_c), a static
-  // beta-point (r_c) or a dynamic obstacle (r_c + r_beta). Survivors keep
+  // beta-point (r_c) or a dynamic obstacle (r_c + r_beta), the distance
+  // to a heard state of age a widened by u_max (a tau + a^2/2) with
+  // age_margin (tau: time ahead in the check). Survivors keep
   // their order. If none survives: fallback uniform replaces the set by
   // `uniform`'s and filters that; braking adds -u_max v/|v| (when |v| > 0) in
   // column n and filters it; best_sampled does neither. If still none
@@ -61,10 +63,12 @@ class GIBBSFLOCK_SDK_LOCAL SafetyFilter {
              Scratch& s) const;
   double clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u, const Scratch& s) const;
   int keep_passing(Eigen::Matrix3Xd& u, int n, const Scratch& s) const;
+  double drift(double age, double tau, const Limits& lim) const;
 
   bool enabled_ = false;
   double horizon_ = 0.5;
   double margin_ = 0.03;
+  bool age_margin_ = true;
   Fallback fallback_ = Fallback::kBestSampled;
 };
 

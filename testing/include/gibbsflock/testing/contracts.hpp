@@ -18,6 +18,7 @@
 #include "gibbsflock/obstacle.hpp"
 #include "gibbsflock/params.hpp"
 #include "gibbsflock/sampler.hpp"
+#include "gibbsflock/sensing_model.hpp"
 #include "gibbsflock/testing/builders.hpp"
 
 namespace gibbsflock {
@@ -127,6 +128,22 @@ Findings controller_deterministic(Controller& a, Controller& b, const ContractOp
 // the sizes the scene declared allocates nothing. Skipped when allocations are
 // not counted (sanitizers).
 Findings controller_no_allocation(Controller& c, const ContractOptions& o = {});
+
+// ---- sensing models ------------------------------------------------------------
+// Over a small world of two groups crossing (one static point per robot, one
+// moving obstacle), stepped with record() then view() for every observer: a
+// view hears only robots in reach (neighbours among the true neighbours, at
+// most as many robots as in reach), with finite states and ages >= 0, and its
+// counters hold lost = held + dropped and heard + held >= robots used. Skipped
+// for a model whose exact() is true (the host never asks it for a view).
+Findings sensing_within_truth(SensingModel& m, const ContractOptions& o = {});
+// Two objects built from the same entry, one asked for the observers in robot
+// order and one in reverse order, give the same views bit for bit (obstacles
+// compared in a canonical order): a view depends only on its inputs and the seed.
+Findings sensing_order_independent(SensingModel& a, SensingModel& b, const ContractOptions& o = {});
+// After a warm-up, view() allocates nothing when the output buffers have room
+// for every robot. Skipped when allocations are not counted (sanitizers).
+Findings sensing_no_allocation(SensingModel& m, const ContractOptions& o = {});
 
 // ---- every plugin ------------------------------------------------------------
 // The entry's declared parameters survive the effective configuration:
