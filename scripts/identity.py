@@ -1,8 +1,10 @@
 #!/usr/bin/python3
 """Byte-identity list: every shipped scene x every shipped preset, seeds 1-2,
 1 and 2 threads, and DDS lockstep on doors. Records the SHA-256 of each run's
-trajectory.csv and of its metrics.json without the timing fields, so that two
-builds (before and after a refactor) can be compared run by run.
+trajectory.csv and of its metrics.json without the timing fields (and without
+the transport's wall-clock figures: its counters are compared), so that two
+builds (before and after a refactor) can be compared run by run; record both
+with the same version of this script.
 
   scripts/identity.py record BUILD_BIN OUT.json [--jobs 2] [--only SUBSTR]
   scripts/identity.py compare BEFORE.json AFTER.json
@@ -25,14 +27,37 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 SEEDS = (1, 2)
 THREADS = (1, 2)
 # Wall-clock figures: everything else in metrics.json is deterministic.
-TIMING_KEYS = {"timing", "transport", "reference_build_seconds"}
+TIMING_KEYS = {"timing", "reference_build_seconds"}
 # Added within results schema 1 (the core redesign; the scaled success rule); absent from older results.
 ADDED_KEYS = {"schema", "goal_tolerance"}
+# The transport block's wall-clock figures, at any depth (its per_robot entries and their node blocks too),
+# and every key ending in _rate_hz. In lockstep the rest is deterministic and compared: the settings, the
+# counters of ticks, states and commands, braked robot-steps, timeouts, lost nodes, the states the nodes
+# used, held and lost, the state ages in ticks, the sensing counters, the events.
+TRANSPORT_WALL_CLOCK = {"wall_seconds", "wait_per_step", "command_latency_ms", "state_age_ms"}
+# In realtime what the transport counts follows the wall clock: only its settings are compared.
+TRANSPORT_SETTINGS = {"name", "mode", "domain", "robots", "rate", "hold"}
+
+
+def strip_transport_timing(node):
+    if isinstance(node, dict):
+        return {k: strip_transport_timing(v) for k, v in node.items()
+                if k not in TRANSPORT_WALL_CLOCK and not k.endswith("_rate_hz")}
+    if isinstance(node, list):
+        return [strip_transport_timing(v) for v in node]
+    return node
+
+
+def transport_without_timing(t):
+    if t.get("mode") == "realtime":
+        return {k: v for k, v in t.items() if k in TRANSPORT_SETTINGS}
+    return strip_transport_timing(t)
 
 
 def strip_timing(node):
     if isinstance(node, dict):
-        return {k: strip_timing(v) for k, v in node.items() if k not in TIMING_KEYS | ADDED_KEYS}
+        return {k: transport_without_timing(v) if k == "transport" else strip_timing(v)
+                for k, v in node.items() if k not in TIMING_KEYS | ADDED_KEYS}
     if isinstance(node, list):
         return [strip_timing(v) for v in node]
     return node

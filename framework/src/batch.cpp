@@ -109,7 +109,7 @@ std::vector<std::pair<std::string, double>> summary_of(const RunMetrics& m) {
       {"u_avg_applied", o.u_avg_applied}, {"L_avg", o.L_avg},
       {"r_static_min", num(o.r_static_min)}, {"r_dynamic_min", num(o.r_dynamic_min)},
       {"r_inter_min", num(o.r_inter_min)},   {"t_cal_avg", m.timing.t_cal_avg}};
-  // Groups in name order (the order of metrics.json's "groups" object), so the mean is summed alike everywhere.
+  // Groups in name order, whatever order they came in, so the mean is summed alike everywhere.
   std::vector<const GroupResult*> groups;
   for (const GroupResult& g : m.groups) groups.push_back(&g);
   std::sort(groups.begin(), groups.end(), [](const GroupResult* a, const GroupResult* b) { return a->name < b->name; });

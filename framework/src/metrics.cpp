@@ -245,10 +245,7 @@ RunMetrics MetricsAccumulator::result(const RunInfo& info, std::span<const Robot
   tm.threads = info.threads;
   if (scene_.settings().control_budget > 0.0) tm.control_budget = scene_.settings().control_budget;
   tm.over_budget_robot_steps = over_budget_;
-  if (const CommandTransport* t = info.transport) {
-    m.transport_name = t->name();
-    m.transport_json = t->stats_json();
-  }
+  if (const CommandTransport* t = info.transport) m.transport = t->stats();
   return m;
 }
 

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <nlohmann/json.hpp>
 
 #include "gibbsflock/run.hpp"
 #include "gibbsflock/scene_runtime.hpp"
@@ -13,21 +12,20 @@
 #include "support/plugin_test.hpp"
 
 using namespace gibbsflock;
-using nlohmann::json;
 
 namespace {
 const std::string kScenes = std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios";
 
-json fly(const LoadedScene& s) {
+RunMetrics fly(const LoadedScene& s) {
   Simulation sim(s, gibbsflock::testing::registry(), 1);
   while (sim.step_index() < sim.total_steps()) sim.step();
   sim.finish();
-  return json::parse(sim.metrics_json(0.0));
+  return sim.metrics().result(sim, 0.0);
 }
 
-int64_t collisions(const json& m) {
+int64_t collisions(const RunMetrics& m) {
   int64_t n = 0;
-  for (const auto& [rule, c] : m["collisions"].items()) n += c["events"].get<int64_t>();
+  for (const RuleResult& r : m.collisions) n += r.events;
   return n;
 }
 }  // namespace
@@ -43,22 +41,22 @@ groups:
   - {name: west, count: 1, start: [12, 0, 2], jitter: 0, goal: [2, 0, 2],
      reference: {type: waypoints, speed: 0.25, points: [[12, 0, 2], [2, 0, 2]]}, controller: grf_heuristic}
 )";
-  const json m = fly(load_scene_text(text, "head_on.yaml", kScenes, {}, gibbsflock::testing::registry()));
-  EXPECT_EQ(collisions(m), 0) << m["collisions"].dump();
-  ASSERT_TRUE(m["overall"]["r_dynamic_min"].is_number());  // they did meet
-  EXPECT_GT(m["overall"]["r_dynamic_min"].get<double>(), 0.24);
-  EXPECT_LT(m["overall"]["r_dynamic_min"].get<double>(), 0.5);
-  EXPECT_TRUE(m["success"].get<bool>()) << m["groups"].dump();
+  const RunMetrics m = fly(load_scene_text(text, "head_on.yaml", kScenes, {}, gibbsflock::testing::registry()));
+  EXPECT_EQ(collisions(m), 0) << to_json(m);
+  ASSERT_TRUE(std::isfinite(m.overall.r_dynamic_min));  // they did meet
+  EXPECT_GT(m.overall.r_dynamic_min, 0.24);
+  EXPECT_LT(m.overall.r_dynamic_min, 0.5);
+  EXPECT_TRUE(m.success) << to_json(m);
 }
 
 TEST(GrfScenes, DoorsWithoutCollisionAndAtTheGoals) {
   for (uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
     SceneOptions o;
     o.seed = seed;
-    const json m = fly(load_scene(kScenes + "/doors.yaml", o, gibbsflock::testing::registry()));
-    EXPECT_EQ(collisions(m), 0) << "seed " << seed << ": " << m["collisions"].dump();
-    EXPECT_TRUE(m["success"].get<bool>()) << "seed " << seed << ": " << m["groups"].dump();
-    EXPECT_GT(m["controller_stats"]["iterations_per_robot_step"].get<double>(), 1.0);  // inference ran
+    const RunMetrics m = fly(load_scene(kScenes + "/doors.yaml", o, gibbsflock::testing::registry()));
+    EXPECT_EQ(collisions(m), 0) << "seed " << seed << ": " << to_json(m);
+    EXPECT_TRUE(m.success) << "seed " << seed << ": " << to_json(m);
+    EXPECT_GT(m.controller_stats.iterations_per_robot_step, 1.0);  // inference ran
   }
 }
 
@@ -71,17 +69,17 @@ TEST(GrfScenes, PaperControllerOnDoorsWithinTolerances) {
     SceneOptions o;
     o.seed = seed;
     o.controller = "grf_paper";
-    const json m = fly(load_scene(kScenes + "/doors.yaml", o, gibbsflock::testing::registry()));
-    const json& all = m["overall"];
-    EXPECT_EQ(collisions(m), 0) << "seed " << seed << ": " << m["collisions"].dump();
-    EXPECT_TRUE(m["success"].get<bool>()) << "seed " << seed << ": " << m["groups"].dump();
-    EXPECT_NEAR(all["r_dev"].get<double>(), 0.29, 0.02) << "seed " << seed;
-    EXPECT_NEAR(all["L_avg"].get<double>(), 15.7, 0.3) << "seed " << seed;
-    EXPECT_NEAR(all["u_avg"].get<double>(), 0.235, 0.015) << "seed " << seed;
-    EXPECT_GT(all["r_inter_min"].get<double>(), 0.30) << "seed " << seed;    // 2 r_c = 0.24
-    EXPECT_GT(all["r_static_min"].get<double>(), 0.18) << "seed " << seed;   // r_c = 0.12
-    EXPECT_GT(all["r_dynamic_min"].get<double>(), 0.27) << "seed " << seed;  // 2 r_c = 0.24
-    EXPECT_NEAR(m["controller_stats"]["candidates_per_robot_step"].get<double>(), 47, 3) << "seed " << seed;
+    const RunMetrics m = fly(load_scene(kScenes + "/doors.yaml", o, gibbsflock::testing::registry()));
+    const OverallResult& all = m.overall;
+    EXPECT_EQ(collisions(m), 0) << "seed " << seed << ": " << to_json(m);
+    EXPECT_TRUE(m.success) << "seed " << seed << ": " << to_json(m);
+    EXPECT_NEAR(all.r_dev, 0.29, 0.02) << "seed " << seed;
+    EXPECT_NEAR(all.L_avg, 15.7, 0.3) << "seed " << seed;
+    EXPECT_NEAR(all.u_avg, 0.235, 0.015) << "seed " << seed;
+    EXPECT_GT(all.r_inter_min, 0.30) << "seed " << seed;    // 2 r_c = 0.24
+    EXPECT_GT(all.r_static_min, 0.18) << "seed " << seed;   // r_c = 0.12
+    EXPECT_GT(all.r_dynamic_min, 0.27) << "seed " << seed;  // 2 r_c = 0.24
+    EXPECT_NEAR(m.controller_stats.candidates_per_robot_step, 47, 3) << "seed " << seed;
   }
 }
 
@@ -90,19 +88,23 @@ TEST(GrfScenes, DoorsNoisyWithoutViolationOverTenSeeds) {
   for (uint64_t seed = 1; seed <= 10; ++seed) {
     SceneOptions o;
     o.seed = seed;
-    const json m = fly(load_scene(kScenes + "/doors_noisy.yaml", o, gibbsflock::testing::registry()));
-    EXPECT_EQ(collisions(m), 0) << "seed " << seed << ": " << m["collisions"].dump();
-    EXPECT_TRUE(m["success"].get<bool>()) << "seed " << seed << ": " << m["groups"].dump();
-    EXPECT_NEAR(m["sensing"]["loss_rate"].get<double>(), 0.05, 0.01);  // the setting reached the run
-    EXPECT_GT(m["sensing"]["mean_age"].get<double>(), 0.05 - 1e-9);
+    const RunMetrics m = fly(load_scene(kScenes + "/doors_noisy.yaml", o, gibbsflock::testing::registry()));
+    EXPECT_EQ(collisions(m), 0) << "seed " << seed << ": " << to_json(m);
+    EXPECT_TRUE(m.success) << "seed " << seed << ": " << to_json(m);
+    ASSERT_TRUE(m.sensing);
+    const SensingStats& st = m.sensing->stats;
+    // The setting reached the run: the loss rate and the mean age.
+    EXPECT_NEAR(static_cast<double>(st.lost) / static_cast<double>(st.heard + st.lost), 0.05, 0.01);
+    EXPECT_GT(st.sum_age / static_cast<double>(st.heard + st.held), 0.05 - 1e-9);
   }
 }
 
 TEST(GrfScenes, OpenSpaceSpacingWithinFivePercentOfRf) {
-  const json m = fly(load_scene(kScenes + "/open_space.yaml", {}, gibbsflock::testing::registry()));
-  const double nn = m["groups"]["flock"]["steady_nn_distance"].get<double>();
-  EXPECT_NEAR(nn, 0.421, 0.05 * 0.421);
-  EXPECT_GT(m["groups"]["flock"]["steady_samples"].get<int64_t>(), 1000);
+  const RunMetrics m = fly(load_scene(kScenes + "/open_space.yaml", {}, gibbsflock::testing::registry()));
+  ASSERT_NE(m.group("flock"), nullptr);
+  ASSERT_TRUE(m.group("flock")->steady_nn_distance);
+  EXPECT_NEAR(*m.group("flock")->steady_nn_distance, 0.421, 0.05 * 0.421);
+  EXPECT_GT(m.group("flock")->steady_samples, 1000);
   EXPECT_EQ(collisions(m), 0);
 }
 
@@ -168,13 +170,14 @@ groups:
       points: [[1.5, -1.5, 1.2], [4, -1.5, 1.2], [6, -1.5, 1.2], [10, 1.5, 1.2], [12, 1.5, 1.2], [14, 1.5, 1.2]]
     controller: grf_heuristic
 )";
-  const json m = fly(load_scene_text(text, "doors_36.yaml", kScenes, {}, gibbsflock::testing::registry()));
-  const json& g = m["groups"]["flock"];
-  EXPECT_EQ(collisions(m), 0) << m["collisions"].dump();
-  EXPECT_NEAR(g["goal_tolerance"].get<double>(), lattice_radius(36, 0.421) + 0.3, 1e-12);
-  EXPECT_LE(g["final_centroid_goal_distance"].get<double>(), 0.3);
-  EXPECT_GT(g["final_max_robot_goal_distance"].get<double>(), 0.75);  // the old rule fails
-  EXPECT_LE(g["final_max_robot_goal_distance"].get<double>(), g["goal_tolerance"].get<double>());
-  EXPECT_TRUE(g["at_goal"].get<bool>()) << g.dump();
-  EXPECT_TRUE(m["success"].get<bool>());
+  const RunMetrics m = fly(load_scene_text(text, "doors_36.yaml", kScenes, {}, gibbsflock::testing::registry()));
+  ASSERT_NE(m.group("flock"), nullptr);
+  const GroupResult& g = *m.group("flock");
+  EXPECT_EQ(collisions(m), 0) << to_json(m);
+  EXPECT_NEAR(g.goal_tolerance, lattice_radius(36, 0.421) + 0.3, 1e-12);
+  EXPECT_LE(g.final_centroid_goal_distance, 0.3);
+  EXPECT_GT(g.final_max_robot_goal_distance, 0.75);  // the old rule fails
+  EXPECT_LE(g.final_max_robot_goal_distance, g.goal_tolerance);
+  EXPECT_TRUE(g.at_goal) << to_json(m);
+  EXPECT_TRUE(m.success);
 }

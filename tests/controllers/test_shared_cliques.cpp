@@ -4,15 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "gibbsflock/metrics.hpp"
 #include "gibbsflock/simulator.hpp"
 #include "support/plugin_test.hpp"
 
 using namespace gibbsflock;
-using nlohmann::json;
 
 namespace {
 const std::string kScenes = std::string(GIBBSFLOCK_SOURCE_DIR) + "/scenarios";
@@ -53,7 +52,7 @@ struct Case {
 
 // Flies the scene twice in lockstep, shared and unshared, and compares every
 // command and state bit for bit. Returns the shared run's metrics.
-json expect_identical(const Case& c) {
+RunMetrics expect_identical(const Case& c) {
   const LoadedScene on = scene(c.file, c.preset, true, c.sets), off = scene(c.file, c.preset, false, c.sets);
   Simulation a(on, gibbsflock::testing::registry(), c.threads), b(off, gibbsflock::testing::registry(), c.threads);
   int64_t first_difference = -1;
@@ -71,21 +70,21 @@ json expect_identical(const Case& c) {
   }
   a.finish();
   b.finish();
-  const json ma = json::parse(a.metrics_json(0.0)), mb = json::parse(b.metrics_json(0.0));
-  EXPECT_EQ(ma["controller_stats"]["energy_evaluations_per_robot_step"],
-            mb["controller_stats"]["energy_evaluations_per_robot_step"]);
-  EXPECT_EQ(mb["controller_stats"]["reused_evaluation_share"].get<double>(), 0.0);
+  const RunMetrics ma = a.metrics().result(a, 0.0), mb = b.metrics().result(b, 0.0);
+  EXPECT_EQ(ma.controller_stats.energy_evaluations_per_robot_step,
+            mb.controller_stats.energy_evaluations_per_robot_step);
+  EXPECT_EQ(mb.controller_stats.reused_evaluation_share, 0.0);
   return ma;
 }
 
-double reuse(const json& m) { return m["controller_stats"]["reused_evaluation_share"].get<double>(); }
+double reuse(const RunMetrics& m) { return m.controller_stats.reused_evaluation_share; }
 }  // namespace
 
 TEST(SharedCliques, DoorsIdenticalToUnshared) {
   // The shipped preset: safety filter with the uniform fallback, so robot i's
   // own block is sometimes its own (filtered) and sometimes the shared one.
   for (const char* seed : {"seed=1", "seed=2"}) {
-    const json m = expect_identical({"doors.yaml", "grf_heuristic", {seed}});
+    const RunMetrics m = expect_identical({"doors.yaml", "grf_heuristic", {seed}});
     EXPECT_GT(reuse(m), 0.3) << seed;  // the groups of four are mostly one clique
   }
 }
@@ -118,6 +117,6 @@ TEST(SharedCliques, ThreadsIdenticalToUnshared) {
 TEST(SharedCliques, NothingSharedUnderImperfectSensing) {
   // doors_noisy: each robot hears its neighbours differently, so no two
   // cliques may share; the run equals the unshared one and reuses nothing.
-  const json m = expect_identical({"doors_noisy.yaml", "", {"time.duration=20"}});
+  const RunMetrics m = expect_identical({"doors_noisy.yaml", "", {"time.duration=20"}});
   EXPECT_EQ(reuse(m), 0.0);
 }

@@ -1,6 +1,7 @@
 // Lockstep over DDS: every tick waits for every robot's command, so a
 // distributed run writes exactly the in-process run's trajectory.
 #include <cstdlib>
+#include <set>
 
 #include "dds_test.hpp"
 
@@ -8,6 +9,34 @@ using namespace gibbsflock::testing;
 using namespace gibbsflock::testing::dds;
 
 namespace {
+std::set<std::string> keys(const nlohmann::json& j) {
+  std::set<std::string> k;
+  for (const auto& [key, value] : j.items()) k.insert(key);
+  return k;
+}
+
+// The keys the transport block had before it was typed (TransportStats): lockstep, exact sensing, no node lost.
+void expect_lockstep_keys(const nlohmann::json& t) {
+  EXPECT_EQ(keys(t), (std::set<std::string>{
+                         "name", "mode", "domain", "timeout", "timeouts", "robots", "wall_seconds", "wait_per_step",
+                         "ticks_published", "states_published", "state_publish_rate_hz", "commands_received",
+                         "command_rate_hz", "braked_robot_steps", "command_latency_ms", "lost_nodes",
+                         "node_state_rate_hz", "states_received_by_nodes", "states_used", "states_held", "states_lost",
+                         "loss_rate", "robots_dropped", "state_age_ticks", "state_age_ms", "events", "per_robot"}));
+  EXPECT_EQ(keys(t["command_latency_ms"]), (std::set<std::string>{"mean", "max"}));
+  EXPECT_EQ(keys(t["state_age_ms"]), (std::set<std::string>{"mean", "max", "p95_of_oldest_per_command"}));
+  EXPECT_TRUE(t["events"].is_array() && t["events"].empty());
+  for (const auto& r : t["per_robot"]) {
+    EXPECT_EQ(keys(r), (std::set<std::string>{"robot", "commands", "braked_steps", "timeouts", "command_latency_ms",
+                                              "lost", "node"}));
+    EXPECT_TRUE(r["lost"].is_null());
+    EXPECT_EQ(keys(r["node"]), (std::set<std::string>{"states_received", "state_rate_hz", "states_used", "states_held",
+                                                       "states_lost", "robots_dropped", "state_age_ticks",
+                                                       "state_age_ms"}));
+    EXPECT_EQ(keys(r["node"]["state_age_ticks"]), (std::set<std::string>{"mean", "max"}));
+  }
+}
+
 void expect_identical(const std::string& scene_args, int domain) {
   const std::string a = temp_dir("ls_run"), b = temp_dir("ls_dds");
   std::string out;
@@ -38,6 +67,7 @@ void expect_identical(const std::string& scene_args, int domain) {
   EXPECT_GT(t["command_rate_hz"].get<double>(), 0.0);
   EXPECT_GT(t["node_state_rate_hz"].get<double>(), 0.0);
   EXPECT_EQ(t["per_robot"].size(), 8u);
+  expect_lockstep_keys(t);
 }
 }  // namespace
 

@@ -98,6 +98,10 @@ TEST(RunApi, MetricsJsonReadsBackIntoTheSameMetrics) {
   const RunResult r = run_scene(scene, gibbsflock::testing::registry(), RunOptions{});
   const RunMetrics back = metrics_from_json(r.metrics_json, "metrics.json");
   EXPECT_EQ(to_json(back), r.metrics_json);
+  // doors lists purple before orange: the groups keep the scene's order, not their names'.
+  ASSERT_EQ(back.groups.size(), 2u);
+  EXPECT_EQ(back.groups[0].name, "purple");
+  EXPECT_LT(r.metrics_json.find("\"purple\": {"), r.metrics_json.find("\"orange\": {"));
   EXPECT_EQ(back.schema, kResultsSchema);
   EXPECT_THROW(metrics_from_json("{\"schema\": 99}", "x.json"), std::runtime_error);
   EXPECT_THROW(metrics_from_json("not json", "x.json"), std::runtime_error);

@@ -203,14 +203,14 @@ TEST(Noisy, MetricsReportTheSettingsAndCounters) {
   Simulation sim(s, gibbsflock::testing::registry(), 1);
   for (int k = 0; k < 100; ++k) sim.step();
   sim.finish();
-  const std::string j = sim.metrics_json(1.0);
+  const std::string j = to_json(sim.metrics().result(sim, 1.0));
   for (const char* key : {"\"sensing\": {", "\"states_lost\"", "\"states_held\"", "\"mean_age\"", "\"max_age_seen\"", "\"loss_rate\""})
     EXPECT_NE(j.find(key), std::string::npos) << key;
   const LoadedScene exact = load(scene("{}"));
   Simulation sim2(exact, gibbsflock::testing::registry(), 1);
   sim2.step();
   sim2.finish();
-  EXPECT_EQ(sim2.metrics_json(1.0).find("\"sensing\": {"), std::string::npos);
+  EXPECT_EQ(to_json(sim2.metrics().result(sim2, 1.0)).find("\"sensing\": {"), std::string::npos);
 }
 
 TEST(Noisy, DelayOffTheStepGridIsAnError) {
@@ -240,7 +240,7 @@ TEST(Noisy, NoiseDegradesTheControllerGracefully) {
   }
   a.finish();
   b.finish();
-  const std::string ja = a.metrics_json(1.0), jb = b.metrics_json(1.0);
+  const std::string jb = to_json(b.metrics().result(b, 1.0));
   EXPECT_NE(a.states()[0].p, b.states()[0].p);
   EXPECT_NE(jb.find("\"collision_events\": 0"), std::string::npos) << jb;
 }

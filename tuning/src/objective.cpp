@@ -76,7 +76,7 @@ MetricValues extract_metrics(const RunMetrics& run, const SceneFacts& facts) {
   m["r_dynamic_min"] = num(o.r_dynamic_min);
   m["L_ratio"] = m["L_avg"] / facts.straight_length;
   const double duration = run.simulated_time;
-  // Groups in name order, as metrics.json lists them (the sum below is order-sensitive).
+  // Groups in name order, whatever order they came in (the sum below is order-sensitive).
   std::vector<const GroupResult*> groups;
   for (const GroupResult& g : run.groups) groups.push_back(&g);
   std::sort(groups.begin(), groups.end(), [](const GroupResult* a, const GroupResult* b) { return a->name < b->name; });

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
+#include <optional>
 
 #include "gibbsflock/cli/command.hpp"
 #include "gibbsflock/cli/common.hpp"
@@ -21,8 +21,6 @@ namespace fs = std::filesystem;
 namespace gibbsflock::dds {
 
 namespace {
-
-using cli::fmt;
 
 // Options of the distributed mode.
 struct DdsArgs {
@@ -71,18 +69,18 @@ std::vector<GroupRuntime> group_list(const LoadedScene& scene) {
   return out;
 }
 
-// The transport's own statistics (CommandTransport::stats_json, a JSON object).
-void print_transport(const std::string& stats) {
-  if (stats.empty()) return;
-  const auto t = nlohmann::json::parse(stats);
-  std::cout << "transport: " << t.value("name", std::string("?")) << " " << t.value("mode", std::string("")) << ", "
-            << fmt(t["wall_seconds"], 2) << " s wall, states published " << fmt(t["state_publish_rate_hz"], 0)
-            << "/s, commands received " << fmt(t["command_rate_hz"], 0) << "/s, each node heard "
-            << fmt(t["node_state_rate_hz"], 0) << " states/s\n";
-  std::cout << "state age: mean " << fmt(t["state_age_ticks"]["mean"], 3) << " ticks (" << fmt(t["state_age_ms"]["mean"], 2)
-            << " ms), max " << fmt(t["state_age_ticks"]["max"], 0) << " ticks (" << fmt(t["state_age_ms"]["max"], 2)
-            << " ms)   braked robot-steps " << fmt(t["braked_robot_steps"]) << "   lost nodes " << fmt(t["lost_nodes"])
-            << "   states lost " << fmt(t["states_lost"]) << "\n";
+// The transport's own statistics (CommandTransport::stats), when it measured any.
+void print_transport(const std::optional<TransportStats>& stats) {
+  if (!stats || !stats->link) return;
+  const LinkStats& t = *stats->link;
+  using cli::fixed;
+  std::cout << "transport: " << stats->name << " " << t.mode << ", " << fixed(t.wall_seconds, 2)
+            << " s wall, states published " << fixed(t.state_publish_rate_hz, 0) << "/s, commands received "
+            << fixed(t.command_rate_hz, 0) << "/s, each node heard " << fixed(t.node_state_rate_hz, 0) << " states/s\n";
+  std::cout << "state age: mean " << fixed(t.state_age_ticks.mean, 3) << " ticks (" << fixed(t.state_age_ms.mean, 2)
+            << " ms), max " << fixed(t.state_age_ticks.max, 0) << " ticks (" << fixed(t.state_age_ms.max, 2)
+            << " ms)   braked robot-steps " << t.braked_robot_steps << "   lost nodes " << t.lost_nodes
+            << "   states lost " << t.states_lost << "\n";
 }
 
 // ---- sim and launch ----
@@ -227,7 +225,7 @@ int run_sim_dds(const LoadedScene& scene, const Registry& registry, const SimOpt
   opts.progress = cli::progress_printer(a.quiet);
   const RunResult r = run_scene(scene, registry, opts);
   cli::print_summary(r.metrics, r.out_dir);
-  print_transport(r.metrics.transport_json);
+  print_transport(r.metrics.transport);
   return cli::kOk;
 }
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <iostream>
 #include <map>
-#include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "common.hpp"
@@ -47,21 +47,17 @@ struct Event {
   std::string detail;
 };
 
-// {"mean": scale sum / count (0 without any), "max": scale max}
-nlohmann::json stats(double sum, double max, double count, double scale = 1.0) {
-  return {{"mean", count > 0 ? scale * sum / count : 0.0}, {"max", scale * max}};
+// The mean (scale sum / count, 0 without any) and the largest value (scale max).
+MeanMax mean_max(double sum, double max, double count, double scale = 1.0) {
+  MeanMax m;
+  m.mean = count > 0 ? scale * sum / count : 0.0;
+  m.max = scale * max;
+  return m;
 }
 
-// What the nodes' sensing models counted (the names of metrics.json's `sensing` block).
-nlohmann::json sensing_counts(const SensingStats& st) {
-  const int64_t used = st.heard + st.held;
-  return {{"states_heard", st.heard},
-          {"states_lost", st.lost},
-          {"states_held", st.held},
-          {"states_dropped", st.dropped},
-          {"loss_rate", st.heard + st.lost > 0 ? static_cast<double>(st.lost) / static_cast<double>(st.heard + st.lost) : 0.0},
-          {"mean_age", used > 0 ? st.sum_age / static_cast<double>(used) : 0.0},
-          {"max_age_seen", st.max_age}};
+// What a node's sensing model counted: none when the scene's sensing is exact.
+std::optional<SensingStats> sensing_counts(bool exact, const SensingStats& st) {
+  return exact ? std::nullopt : std::optional<SensingStats>(st);
 }
 
 // States a node received per second of its uptime.
@@ -76,7 +72,7 @@ class SimTransport final : public CommandTransport {
   void commands(const Simulation& sim, std::span<Vec3> u, std::span<ControlReport> report,
                 std::span<double> compute_seconds) override;
   void stop(const Simulation& sim) override;
-  std::string stats_json() const override;
+  TransportStats stats() const override;
 
  private:
   void publish_tick(const Simulation& sim, int32_t phase);
@@ -87,8 +83,10 @@ class SimTransport final : public CommandTransport {
   Vec3 lockstep_command(const Simulation& sim, int i, int64_t k, const Vec3& brake, ControlReport& report,
                         double& compute_seconds);
   Vec3 realtime_command(RobotLink& r, int64_t k, const Vec3& brake, ControlReport& report, double& compute_seconds);
-  nlohmann::json robot_json(const RobotLink& r) const;
-  nlohmann::json state_age_ms(int64_t used) const;
+  RobotLinkStats robot_stats(const RobotLink& r) const;
+  void fill_mode(LinkStats& l) const;
+  void fill_node_totals(LinkStats& l) const;
+  MeanMax state_age_ms(int64_t used) const;
   // A counter summed, or its largest value, over the robots (in robot order).
   template <class T>
   T sum(T RobotLink::*counter) const {
@@ -404,62 +402,52 @@ void SimTransport::stop(const Simulation& sim) {
 }
 
 // A node's figures as it reported them, and the simulator's of its commands.
-nlohmann::json SimTransport::robot_json(const RobotLink& r) const {
-  using nlohmann::json;
-  json e;
-  e["robot"] = r.name;
-  e["commands"] = r.commands;
-  e["braked_steps"] = r.braked;
-  if (o_.mode == Mode::kLockstep) e["timeouts"] = r.timeouts;
+RobotLinkStats SimTransport::robot_stats(const RobotLink& r) const {
+  RobotLinkStats e;
+  e.robot = r.name;
+  e.commands = r.commands;
+  e.braked_steps = r.braked;
+  if (o_.mode == Mode::kLockstep) e.timeouts = r.timeouts;
   else {
-    e["stale_steps"] = r.stale;
-    e["command_age_ticks"] = stats(r.command_age_sum, static_cast<double>(r.command_age_max), static_cast<double>(r.applied));
+    e.stale_steps = r.stale;
+    e.command_age_ticks =
+        mean_max(r.command_age_sum, static_cast<double>(r.command_age_max), static_cast<double>(r.applied));
   }
-  e["command_latency_ms"] = stats(r.command_wall_sum, r.command_wall_max, static_cast<double>(r.commands), 1e3);
-  e["lost"] = r.lost ? json{{"step", r.lost_step}, {"t", static_cast<double>(r.lost_step) * dt_}, {"reason", r.lost_reason}}
-                     : json(nullptr);
-  e["node"] = {{"states_received", r.received},
-               {"state_rate_hz", state_rate(r)},
-               {"states_used", r.used},
-               {"states_held", r.held},
-               {"states_lost", r.lost_states},
-               {"robots_dropped", r.dropped},
-               {"state_age_ticks", stats(r.age_sum, r.age_max, static_cast<double>(r.used))},
-               {"state_age_ms", stats(r.wall_age_sum, r.wall_age_max, static_cast<double>(r.used), 1e3)}};
-  if (!exact_sensing_) e["node"]["sensing"] = sensing_counts(r.sensing);
+  e.command_latency_ms = mean_max(r.command_wall_sum, r.command_wall_max, static_cast<double>(r.commands), 1e3);
+  if (r.lost) e.lost = NodeLoss{r.lost_step, static_cast<double>(r.lost_step) * dt_, r.lost_reason};
+  NodeReport& n = e.node;
+  n.states_received = r.received;
+  n.state_rate_hz = state_rate(r);
+  n.states_used = r.used;
+  n.states_held = r.held;
+  n.states_lost = r.lost_states;
+  n.robots_dropped = r.dropped;
+  n.state_age_ticks = mean_max(r.age_sum, r.age_max, static_cast<double>(r.used));
+  n.state_age_ms = mean_max(r.wall_age_sum, r.wall_age_max, static_cast<double>(r.used), 1e3);
+  n.sensing = sensing_counts(exact_sensing_, r.sensing);
   return e;
 }
 
-std::string SimTransport::stats_json() const {
-  using nlohmann::json;
-  const double wall = std::max(1e-9, (stopped_ ? wall_end_ : wall_now()) - wall_start_);
-  json j;
-  j["name"] = "dds";
-  j["mode"] = to_string(o_.mode);
-  j["domain"] = o_.connection.domain;
+// The settings and counters of the mode.
+void SimTransport::fill_mode(LinkStats& l) const {
+  l.mode = to_string(o_.mode);
+  l.domain = o_.connection.domain;
   if (o_.mode == Mode::kRealtime) {
-    j["rate"] = o_.rate;
-    j["hold"] = o_.hold;
-    j["late_ticks"] = late_ticks_;
-    j["stale_robot_steps"] = sum(&RobotLink::stale);
-    j["command_age_ticks"] = stats(sum(&RobotLink::command_age_sum), static_cast<double>(most(&RobotLink::command_age_max)),
+    l.rate = o_.rate;
+    l.hold = o_.hold;
+    l.late_ticks = late_ticks_;
+    l.stale_robot_steps = sum(&RobotLink::stale);
+    l.command_age_ticks = mean_max(sum(&RobotLink::command_age_sum),
+                                   static_cast<double>(most(&RobotLink::command_age_max)),
                                    static_cast<double>(sum(&RobotLink::applied)));
   } else {
-    j["timeout"] = o_.timeout;
-    j["timeouts"] = sum(&RobotLink::timeouts);
+    l.timeout = o_.timeout;
+    l.timeouts = sum(&RobotLink::timeouts);
   }
-  j["robots"] = n_;
-  j["wall_seconds"] = wall;
-  j["wait_per_step"] = step_ > 0 ? wait_seconds_ / static_cast<double>(step_ + 1) : 0.0;
-  j["ticks_published"] = ticks_;
-  j["states_published"] = states_published_;
-  j["state_publish_rate_hz"] = static_cast<double>(states_published_) / wall;
-  j["commands_received"] = commands_received_;
-  j["command_rate_hz"] = static_cast<double>(commands_received_) / wall;
-  j["braked_robot_steps"] = sum(&RobotLink::braked);
-  j["command_latency_ms"] = stats(sum(&RobotLink::command_wall_sum), most(&RobotLink::command_wall_max),
-                                  static_cast<double>(sum(&RobotLink::commands)), 1e3);
-  j["lost_nodes"] = std::count_if(robots_.begin(), robots_.end(), [](const RobotLink& r) { return r.lost; });
+}
+
+// What the nodes reported, summed over them.
+void SimTransport::fill_node_totals(LinkStats& l) const {
   double node_rate_sum = 0;
   int64_t rate_nodes = 0;
   for (const auto& r : robots_)
@@ -467,44 +455,55 @@ std::string SimTransport::stats_json() const {
       node_rate_sum += state_rate(r);
       ++rate_nodes;
     }
-  j["node_state_rate_hz"] = rate_nodes > 0 ? node_rate_sum / static_cast<double>(rate_nodes) : 0.0;
+  l.node_state_rate_hz = rate_nodes > 0 ? node_rate_sum / static_cast<double>(rate_nodes) : 0.0;
   const int64_t received = sum(&RobotLink::received), used = sum(&RobotLink::used), lost = sum(&RobotLink::lost_states);
-  j["states_received_by_nodes"] = received;
-  j["states_used"] = used;
-  j["states_held"] = sum(&RobotLink::held);
-  j["states_lost"] = lost;
+  l.states_received_by_nodes = received;
+  l.states_used = used;
+  l.states_held = sum(&RobotLink::held);
+  l.states_lost = lost;
   // Of the other robots' states received (every node also receives its own robot's).
   const double others = static_cast<double>(received) * (n_ > 1 ? static_cast<double>(n_ - 1) / n_ : 0.0);
-  j["loss_rate"] = others > 0 ? static_cast<double>(lost) / others : 0.0;
-  j["robots_dropped"] = sum(&RobotLink::dropped);
-  j["state_age_ticks"] = stats(sum(&RobotLink::age_sum), most(&RobotLink::age_max), static_cast<double>(used));
-  j["state_age_ms"] = state_age_ms(used);
-  if (!exact_sensing_) {
-    SensingStats total;
-    for (const auto& r : robots_) total.add(r.sensing);
-    j["sensing"] = sensing_counts(total);
-  }
-  json ev = json::array();
+  l.loss_rate = others > 0 ? static_cast<double>(lost) / others : 0.0;
+  l.robots_dropped = sum(&RobotLink::dropped);
+  l.state_age_ticks = mean_max(sum(&RobotLink::age_sum), most(&RobotLink::age_max), static_cast<double>(used));
+  l.state_age_ms = state_age_ms(used);
+  SensingStats total;
+  for (const auto& r : robots_) total.add(r.sensing);
+  l.sensing = sensing_counts(exact_sensing_, total);
+}
+
+TransportStats SimTransport::stats() const {
+  const double wall = std::max(1e-9, (stopped_ ? wall_end_ : wall_now()) - wall_start_);
+  LinkStats l;
+  fill_mode(l);
+  l.robots = n_;
+  l.wall_seconds = wall;
+  l.wait_per_step = step_ > 0 ? wait_seconds_ / static_cast<double>(step_ + 1) : 0.0;
+  l.ticks_published = ticks_;
+  l.states_published = states_published_;
+  l.state_publish_rate_hz = static_cast<double>(states_published_) / wall;
+  l.commands_received = commands_received_;
+  l.command_rate_hz = static_cast<double>(commands_received_) / wall;
+  l.braked_robot_steps = sum(&RobotLink::braked);
+  l.command_latency_ms = mean_max(sum(&RobotLink::command_wall_sum), most(&RobotLink::command_wall_max),
+                               static_cast<double>(sum(&RobotLink::commands)), 1e3);
+  l.lost_nodes = std::count_if(robots_.begin(), robots_.end(), [](const RobotLink& r) { return r.lost; });
+  fill_node_totals(l);
   for (const auto& e : events_)
-    ev.push_back({{"kind", e.kind}, {"robot", robots_[static_cast<size_t>(e.robot)].name}, {"step", e.step}, {"t", e.t},
-                  {"detail", e.detail}});
-  j["events"] = ev;
-  json per = json::array();
-  for (const auto& r : robots_) per.push_back(robot_json(r));
-  j["per_robot"] = per;
-  return j.dump();
+    l.events.push_back(TransportEvent{e.kind, robots_[static_cast<size_t>(e.robot)].name, e.step, e.t, e.detail});
+  for (const auto& r : robots_) l.per_robot.push_back(robot_stats(r));
+  return TransportStats{name(), std::move(l)};
 }
 
 // How old the other robots' states were when a node used them, and the 95th
 // percentile of each command's oldest.
-nlohmann::json SimTransport::state_age_ms(int64_t used) const {
-  nlohmann::json wa =
-      stats(sum(&RobotLink::wall_age_sum), most(&RobotLink::wall_age_max), static_cast<double>(used), 1e3);
+MeanMax SimTransport::state_age_ms(int64_t used) const {
+  MeanMax wa = mean_max(sum(&RobotLink::wall_age_sum), most(&RobotLink::wall_age_max), static_cast<double>(used), 1e3);
   if (!wall_age_max_samples_.empty()) {
     std::vector<double> v = wall_age_max_samples_;
     const size_t q = static_cast<size_t>(0.95 * static_cast<double>(v.size() - 1));
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(q), v.end());
-    wa["p95_of_oldest_per_command"] = 1e3 * v[q];
+    wa.p95_of_oldest_per_command = 1e3 * v[q];
   }
   return wa;
 }

@@ -11,11 +11,11 @@
 
 #include "gibbsflock/sensing.hpp"
 #include "gibbsflock/step.hpp"
+#include "gibbsflock/transport.hpp"
 
 namespace gibbsflock {
 
 class SceneRuntime;
-class CommandTransport;
 
 inline constexpr int kResultsSchema = 1;
 inline constexpr double kNever = std::numeric_limits<double>::infinity();  // a distance never observed
@@ -105,16 +105,16 @@ struct RunMetrics {
   ControllerStats controller_stats;
   std::optional<SensingResult> sensing;
   TimingResult timing;
-  std::string transport_json;  // the transport's own statistics object (empty: in-process)
-  std::string transport_name;
+  std::optional<TransportStats> transport;  // none: in-process
 
   const GroupResult* group(const std::string& name) const;
 };
 
-// metrics.json as text (the one JSON writer of the results).
+// metrics.json as text (the one JSON writer of the results): every key in name order, but the groups in
+// the order of m.groups (a run's: the scene's).
 std::string to_json(const RunMetrics& m);
-// Reads a metrics.json back (groups in name order, as the file has them). Throws std::runtime_error
-// naming `origin` if the text is not one (or is of a newer schema).
+// Reads a metrics.json back, groups in the file's order: to_json gives the same text again. Throws
+// std::runtime_error naming `origin` if the text is not one (or is of a newer schema).
 RunMetrics metrics_from_json(const std::string& text, const std::string& origin);
 
 // What a run's metrics say about the run itself, beside the accumulated sums

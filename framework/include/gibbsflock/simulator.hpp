@@ -97,8 +97,6 @@ class Simulation {
   // Robot-steps whose control exceeded time.control_budget (wall time; 0 without a budget).
   int64_t over_budget_steps() const;
 
-  // Metrics as JSON (call after finish()).
-  std::string metrics_json(double wall_seconds) const;
   // Obstacles and openings as JSON, for figures.
   std::string scene_geometry_json() const;
 
