@@ -112,19 +112,21 @@ TEST(GrfScenes, DelayedLossyNoisySensingStaysSafeOnDoorsAndTheCrossing) {
     for (const char* s : {"sensing.position_noise=0.02", "sensing.velocity_noise=0.02", "sensing.delay=0.1",
                           "sensing.packet_loss=0.1"})
       o.overrides.push_back(parse_override(s));
-    const json doors = fly(load_scene(kScenes + "/doors.yaml", o, gibbsflock::testing::registry()));
+    const RunMetrics doors = fly(load_scene(kScenes + "/doors.yaml", o, gibbsflock::testing::registry()));
     SceneOptions c;
     c.seed = seed;
-    const json crossing = fly(load_scene(kScenes + "/crossing_noisy.yaml", c, gibbsflock::testing::registry()));
-    for (const json* m : {&doors, &crossing}) {
+    const RunMetrics crossing = fly(load_scene(kScenes + "/crossing_noisy.yaml", c, gibbsflock::testing::registry()));
+    for (const RunMetrics* m : {&doors, &crossing}) {
       const std::string at = std::string(m == &doors ? "doors" : "crossing_noisy") + " seed " + std::to_string(seed);
-      EXPECT_EQ(collisions(*m), 0) << at << ": " << (*m)["collisions"].dump();
-      EXPECT_TRUE((*m)["success"].get<bool>()) << at << ": " << (*m)["groups"].dump();
-      EXPECT_NEAR((*m)["sensing"]["loss_rate"].get<double>(), 0.10, 0.01) << at;
-      EXPECT_TRUE((*m)["sensing"]["extrapolate"].get<bool>()) << at;
+      EXPECT_EQ(collisions(*m), 0) << at << ": " << to_json(*m);
+      EXPECT_TRUE(m->success) << at << ": " << to_json(*m);
+      ASSERT_TRUE(m->sensing) << at;
+      const SensingStats& st = m->sensing->stats;
+      EXPECT_NEAR(static_cast<double>(st.lost) / static_cast<double>(st.heard + st.lost), 0.10, 0.01) << at;
+      EXPECT_TRUE(m->sensing->options.extrapolate) << at;
     }
-    EXPECT_LT(doors["overall"]["r_dev"].get<double>(), 0.34) << "seed " << seed;
-    EXPECT_LT(crossing["overall"]["r_dev"].get<double>(), 0.42) << "seed " << seed;
+    EXPECT_LT(doors.overall.r_dev, 0.34) << "seed " << seed;
+    EXPECT_LT(crossing.overall.r_dev, 0.42) << "seed " << seed;
   }
 }
 
