@@ -47,6 +47,7 @@
 #include "gibbsflock/safety_filter.hpp"
 #include "gibbsflock/sampler.hpp"
 #include "gibbsflock/scratch_pool.hpp"
+#include "grf_trace.hpp"
 
 namespace gibbsflock {
 
@@ -69,6 +70,11 @@ class GrfPredictive final : public Controller {
                            "full_set: every member gets its own candidate set from its own u_g; current_input: "
                            "neighbours hold their last input (point masses), q_i is one softmax"),
          [](GrfPredictive& c, const std::string& model) { c.current_input_ = model == "current_input"; }},
+        {ParamSpec::boolean("braking_candidate", false,
+                            "every member's candidate set also holds full braking -u_max v/|v| (when |v| > 0), "
+                            "which the sampler's cone around u_g lacks when u_g points into an approaching "
+                            "robot (docs/deviations.md); not in the paper"),
+         &GrfPredictive::braking_candidate_},
         {ParamSpec::section("safety_filter", SafetyFilter::bindings().specs(),
                             "hard safety filter (docs/algorithm.md, Known weakness); off in the paper"),
          [](GrfPredictive& c, const Params& section, const BuildContext& ctx) {
@@ -82,6 +88,9 @@ class GrfPredictive final : public Controller {
                             "it measures again)")
              .not_tunable(),
          &GrfPredictive::share_cliques_},
+        {ParamSpec::section("trace", GrfTrace::bindings().specs(),
+                            "debug trace: one JSON line per robot and traced step (grf_trace.hpp); off by default"),
+         &GrfPredictive::trace_},
     };
     return b;
   }
@@ -101,8 +110,8 @@ class GrfPredictive final : public Controller {
     pairwise_.clear();
     for (const auto& e : energies_)
       if (e->is_pairwise()) pairwise_.push_back(e.get());
-    // One spare column per member block for the braking candidate.
-    capacity_ = std::max(1, sampler_->capacity()) + (filter_.enabled() ? 1 : 0);
+    // Spare columns per member block: the filter's braking fallback, the braking candidate.
+    capacity_ = std::max(1, sampler_->capacity()) + (filter_.enabled() ? 1 : 0) + (braking_candidate_ ? 1 : 0);
     budget_ = MemoryBudget(inference_.memory_mib, capacity_);
     // Checked before anything is sized by the capacity: a grid of 360 x 360
     // directions and 100 magnitudes would otherwise reserve gigabytes here
@@ -213,6 +222,7 @@ class GrfPredictive final : public Controller {
     current_ = nullptr;
     const MeanFieldResult r = w.mf.solve(options_);
     const int best = w.mf.argmax(0);
+    if (trace_.active(obs.step)) write_trace(obs, refs, model);
     report.candidates = total;
     report.iterations = r.sweeps;
     report.energy_evaluations = model.evaluations();
@@ -247,7 +257,11 @@ class GrfPredictive final : public Controller {
     }
     int n = 0;
     if (variant == kSampled) {
-      n = sample_checked(u_g, lim.u_max, w.su, capacity_);
+      n = sample_checked(u_g, lim.u_max, w.su, capacity_ - (braking_candidate_ ? 1 : 0));
+      // The cone around u_g holds no candidate that slows the member down
+      // when u_g points into an approaching robot (docs/deviations.md).
+      const double speed = a.state.v.norm();
+      if (braking_candidate_ && speed > kMovingSpeed) w.su.col(n++) = (-lim.u_max / speed) * a.state.v;
     } else if (variant == kHeldInput) {
       w.su.col(0) = a.u_prev;
       n = 1;
@@ -312,6 +326,14 @@ class GrfPredictive final : public Controller {
     return model.member(0, kFiltered, model.neighbour_keys(0), [&](MemberBlock& block) {
       compute_member(obs, 0, 0, kFiltered, n, refs, self.u_g, self.u_avoid, block, cache);
     });
+  }
+
+  void write_trace(const Observation& obs, const References& refs, CliqueModel& model) {
+    std::vector<const Energy*> energies;
+    for (const auto& e : energies_) energies.push_back(e.get());
+    const int nn = model.neighbours(0);
+    grf_trace::write({obs, plant_, horizon_, refs.predicted, model, ws_->mf, energies, trace_},
+                     model.neighbour_states(nn));
   }
 
   // The pairwise energies of two members' candidates (rows: block.a's).
@@ -416,6 +438,8 @@ class GrfPredictive final : public Controller {
   double horizon_ = 0.15;
   Inference inference_;
   bool share_cliques_ = true;
+  bool braking_candidate_ = false;
+  GrfTrace trace_;
   Plant plant_;  // the scene's motion model: predictions integrate exactly as the host does
   MeanFieldOptions options_;
   Owned<Sampler> sampler_;
@@ -432,6 +456,7 @@ class GrfPredictive final : public Controller {
   // robot; robots packed at the lattice spacing see about 30 within r_s.
   static constexpr int kReservedClique = 65;
   const Plugin* current_ = nullptr;  // the nested plugin being called, for fault messages
+  static constexpr double kMovingSpeed = 1e-9;  // m/s: below it a member has no braking direction
   static constexpr double kGuard = 1.2345678901234567e300;  // no control is ever this large
 };
 

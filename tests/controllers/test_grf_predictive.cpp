@@ -373,6 +373,45 @@ TEST(GrfPredictive, CurrentInputNeighboursArePointMasses) {
   EXPECT_EQ(rep.candidates, g_log.unary[0].p.cols() + g_log.unary[1].p.cols());
 }
 
+// Robot 0 moves along +x at 0.2 m/s, its reference is at rest 1 m along +y:
+// u_g = -k'_rv v - k_rp e^1 (0, -1, 0) points nearly along +y, so the cone's
+// candidates (within 36 deg of u_g) can slow it only partly. With
+// braking_candidate, -u_max v/|v| = (-0.4, 0, 0) joins its set (and not the
+// set of robot 1, at rest) and wins: psi_rv of its predicted speed 0.2 - 0.06
+// = 0.14 m/s is 15 (e^0.14 - 1) = 2.254, the best cone candidate's (0.4 at
+// 36 deg from +y: speed 0.172 m/s) 2.81, while psi_rp differs by < 0.1.
+TEST(GrfPredictive, BrakingCandidateJoinsTheSetOfEveryMovingMember) {
+  Snapshot s;
+  s.reference = testing::LineReference(Vec3(0.0, 1.0, 1.0), Vec3::Zero());
+  s.add(Vec3(0.0, 0.0, 1.0), Vec3(0.2, 0.0, 0.0));
+  s.add(Vec3(0.0, 0.3, 1.0), Vec3::Zero());
+  const Observation obs = s.observation();
+  const std::string cone = "{type: heuristic_cone}";
+  auto plain = with_probe(controller(cone, kGoal));
+  auto braking = with_probe(controller(cone, kGoal, "braking_candidate: true"));
+  ControlReport r0, r1;
+  g_log.clear();
+  const Vec3 u0 = plain->compute(obs, r0);
+  ASSERT_EQ(g_log.unary.size(), 2u);
+  const Eigen::Index n0 = g_log.unary[0].v.cols(), n1 = g_log.unary[1].v.cols();
+  g_log.clear();
+  const Vec3 u1 = braking->compute(obs, r1);
+  ASSERT_EQ(g_log.unary.size(), 2u);
+  ASSERT_EQ(g_log.unary[0].id, 10);
+  // One more candidate for the moving robot, none for the one at rest.
+  EXPECT_EQ(g_log.unary[0].v.cols(), n0 + 1);
+  EXPECT_EQ(g_log.unary[1].v.cols(), n1);
+  EXPECT_EQ(r1.candidates, r0.candidates + 1);
+  // The extra column is full braking held for H: v = 0.2 - 0.15 * 0.4 = 0.14 along +x, p = 0.2 H - 0.2 H^2 / 2.
+  const Eigen::Index last = n0;
+  EXPECT_NEAR((g_log.unary[0].v.col(last) - Vec3(0.14, 0.0, 0.0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((g_log.unary[0].p.col(last) - Vec3(0.2 * kH - 0.2 * kH * kH, 0.0, 1.0)).norm(), 0.0, 1e-15);
+  EXPECT_GT(u0.y(), 0.1) << "without it a cone control is chosen: " << u0.transpose();
+  EXPECT_LT((u1 - Vec3(-0.4, 0.0, 0.0)).norm(), 1e-15) << u1.transpose();
+  // Off by default, validated like every boolean.
+  EXPECT_THROW(make<Controller>(controller(cone, kGoal, "braking_candidate: 3")), std::exception);
+}
+
 TEST(GrfPredictive, SafetyFilterDropsCandidatesHeadingIntoACloseObstacle) {
   struct Case {
     const char* what;
