@@ -6,7 +6,7 @@
 // held-input look-ahead, the marginal q; the heuristic split by energy; each
 // dynamic obstacle's risk sector at t; every member's marginal summary.
 // Written only when trace.file is set; the controls are the same either way.
-// A debugging aid: tools/first_violation.py reads it.
+// A debugging aid: scripts/first_violation.py reads it.
 #pragma once
 #include <Eigen/Core>
 #include <algorithm>

@@ -9,7 +9,7 @@ chosen candidate against the best candidate that stays clear (look-ahead
 clearance >= 0), each split by energy term; the sector of every dynamic threat;
 and the marginal of the chosen candidate.
 
-  tools/first_violation.py BUILD_DIR SCENE.yaml --controller grf_heuristic_n6 --seed 1 \
+  scripts/first_violation.py BUILD_DIR SCENE.yaml --controller grf_heuristic_n6 --seed 1 \
       --set 'groups.*.controller.safety_filter.enabled=false' [--window 30] [--out DIR]
 """
 import argparse, csv, json, math, os, subprocess, sys
