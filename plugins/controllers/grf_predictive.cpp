@@ -13,7 +13,9 @@
 //     the acceleration actually applied, as the simulator does);
 //  2. unary energies phi_h[m] (obstacles perceived at t, dynamic ones moved by
 //     H v; reference x_r(t + H)), and one pairwise matrix per pair of members
-//     within r_s of each other, from the energies that are pairwise;
+//     within r_s of each other (coupling neighbours_within_rs) or per pair of
+//     the clique (whole_clique, Algorithm 1's psi_two), from the energies that
+//     are pairwise;
 //  3. mean-field coordinate ascent (gibbsflock/mean_field.hpp);
 //  4. u* = U_i[argmax q_i], lowest index on ties.
 // Optional hard safety filter on robot i's candidates (gibbsflock/safety_filter.hpp).
@@ -69,6 +71,11 @@ class GrfPredictive final : public Controller {
                            "full_set: every member gets its own candidate set from its own u_g; current_input: "
                            "neighbours hold their last input (point masses), q_i is one softmax"),
          [](GrfPredictive& c, const std::string& model) { c.current_input_ = model == "current_input"; }},
+        {ParamSpec::choice("coupling", "neighbours_within_rs", {"neighbours_within_rs", "whole_clique"},
+                           "which pairs of clique members the pairwise energies couple in the mean field: "
+                           "neighbours_within_rs = those within r_s of each other; whole_clique = every pair of "
+                           "robot i's clique, as Algorithm 1's psi_two sums (docs/deviations.md, \"Readings\")"),
+         [](GrfPredictive& c, const std::string& coupling) { c.whole_clique_ = coupling == "whole_clique"; }},
         {ParamSpec::section("safety_filter", SafetyFilter::bindings().specs(),
                             "hard safety filter (docs/algorithm.md, Known weakness); off in the paper"),
          [](GrfPredictive& c, const Params& section, const BuildContext& ctx) {
@@ -181,7 +188,7 @@ class GrfPredictive final : public Controller {
     w.prepare(obs, capacity_);
     const References refs{obs.reference->sample(obs.t), obs.reference->sample(obs.t + horizon_)};
     CliqueModel& model = w.model;
-    model.begin(obs, cache, snapshot, shared);  // who perceives whom (at t), and in which order
+    model.begin(obs, cache, snapshot, shared, whole_clique_);  // who perceives whom (at t), and in which order
     const int c = model.size();
 
     // 1-2a. Member blocks: heuristic, candidates, predicted states, unary
@@ -204,7 +211,7 @@ class GrfPredictive final : public Controller {
     const int64_t pair_doubles = pairwise_.empty() ? 0 : model.pair_doubles(pairs);
     budget_.check_call(c, total, pair_doubles, pairs);
 
-    // 2b. Pairwise matrices of the members within r_s of each other.
+    // 2b. Pairwise matrices of the coupled members.
     w.mf.reset(model.counts());
     for (int h = 0; h < c; ++h) w.mf.unary(h) = model.block(h).unary();
     if (!pairwise_.empty() && !model.pairs(w.mf, [&](PairBlock& block) { pair_energies(block); })) return false;
@@ -401,7 +408,7 @@ class GrfPredictive final : public Controller {
            &Inference::max_iterations},
           {ParamSpec::real("memory_mib", 1024, "MiB", 0.0, 1 << 20,
                            "most memory one call may take for its pair matrices (candidates x candidates "
-                           "doubles per pair of clique members within r_s) and candidate buffers; per "
+                           "doubles per coupled pair of clique members) and candidate buffers; per "
                            "concurrent call, and each thread's scratch keeps the largest it has needed. A "
                            "configuration whose largest possible pair (with the scratch sized at configure) "
                            "exceeds it is an error, and so is a clique needing more at run time")
@@ -422,6 +429,7 @@ class GrfPredictive final : public Controller {
   std::vector<Owned<Energy>> energies_;
   std::vector<const Energy*> pairwise_;
   bool current_input_ = false;
+  bool whole_clique_ = false;
   SafetyFilter filter_;
   int capacity_ = 1;
   MemoryBudget budget_;  // inference.memory_mib

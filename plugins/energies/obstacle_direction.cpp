@@ -4,6 +4,10 @@
 // Option u_go: per_obstacle gives psi_od one reference direction per beta-point
 // (docs/algorithm.md, "Reference direction u_go"; measured in docs/deviations.md,
 // not used by any preset) instead of the direction of the sum.
+// Option delta_as: how delta of the transition rho is read (docs/deviations.md,
+// "Readings"): z_value, as eq. (6) is written (with delta < lambda its middle
+// case, Sector II, is empty), or band_fraction, the share of the band
+// [lambda, 1) between theta_I and theta_III where rho = 1 (four sectors).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -41,6 +45,11 @@ class ObstacleDirection final : public Energy {
                            "perceived obstacles (docs/algorithm.md); per_obstacle = each beta's own: its bypass "
                            "direction v_ob at t if beta is in the risk cone at t, else away from beta"),
          [](ObstacleDirection& e, const std::string& u_go) { e.per_obstacle_ = u_go == "per_obstacle"; }},
+        {ParamSpec::choice("delta_as", "z_value", {"z_value", "band_fraction"},
+                           "how delta is read in rho: z_value = the z where the cosine starts, as eq. (6) is "
+                           "written (Sector II empty when delta < lambda); band_fraction = the share of [lambda, 1) "
+                           "where rho = 1, the cosine starting at lambda + delta (1 - lambda)"),
+         [](ObstacleDirection& e, const std::string& as) { e.band_fraction_ = as == "band_fraction"; }},
     };
     return b;
   }
@@ -48,6 +57,7 @@ class ObstacleDirection final : public Energy {
   void configure(const Params& p, const BuildContext&) override {
     bindings().apply(p, *this);
     lambda_ = 1.0 / (1.0 + k_delta_);
+    delta_z_ = band_fraction_ ? lambda_ + delta_ * (1.0 - lambda_) : delta_;
   }
 
   void add_heuristic(const HeuristicInput& in, HeuristicSum& sum) const override {
@@ -164,18 +174,20 @@ class ObstacleDirection final : public Energy {
     return bump(z);
   }
   // rho of the paper's eq. (6), cases in the order written, first match wins
-  // (with delta < lambda the middle case is empty, as intended: docs/algorithm.md,
-  // "Risk sectors").
+  // (delta_as z_value with delta < lambda: the middle case is empty;
+  // docs/algorithm.md, "Risk sectors"), with delta_z_ the z where the cosine starts.
   double bump(double z) const {
     if (z >= 0.0 && z < lambda_) return k_rho_;
-    if (z >= lambda_ && z < delta_) return 1.0;
-    if (z >= delta_ && z < 1.0) return 0.5 * (1.0 + std::cos(kPi * (z - delta_) / (1.0 - delta_)));
+    if (z >= lambda_ && z < delta_z_) return 1.0;
+    if (z >= delta_z_ && z < 1.0) return 0.5 * (1.0 + std::cos(kPi * (z - delta_z_) / (1.0 - delta_z_)));
     return 0.0;
   }
 
   double k_od_ = 10.0, k_delta_ = 0.5, delta_ = 0.3, k_rho_ = 2.0, k_ob_ = 10.0;
   double lambda_ = 1.0 / 1.5;
+  double delta_z_ = 0.3;  // delta as a z value (delta_as)
   bool per_obstacle_ = false;
+  bool band_fraction_ = false;
 };
 
 }  // namespace

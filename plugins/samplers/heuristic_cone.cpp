@@ -2,16 +2,19 @@
 // heuristic control u_g: only directions within k_u * pi of u_g.
 //
 // frame: world     — the world (theta, phi) grid of `uniform` filtered to the
-//                    cone, plus the exact direction u_g/|u_g| (the paper's reading;
-//                    the count depends on where u_g points, because the grid
-//                    clusters at the poles).
+//                    cone (the paper's eq. (19); the count depends on where u_g
+//                    points, because the grid clusters at the poles).
 //        heuristic — the same grid built around +z, filtered to the cone around
 //                    +z once, then rotated so that +z goes to u_g/|u_g|: the count
 //                    does not depend on u_g's direction (its pole is u_g itself).
+// exact_heuristic: true also offers the exact direction u_g/|u_g| (not in
+// eq. (19): docs/deviations.md, "Readings"); false gives eq. (19)'s set, and a
+// cone holding no grid direction is then an error.
 // If |u_g| < 1e-9 the set is the uniform one. Magnitudes u_max/n_u, ..., u_max.
 // Candidate order: magnitude outer (ascending); within a magnitude the exact
-// u_g direction first, then the cone's grid directions in grid order (a grid
-// direction equal to u_g's is not repeated); zero last if include_zero.
+// u_g direction first (exact_heuristic), then the cone's grid directions in
+// grid order (a grid direction equal to u_g's is not repeated); zero last if
+// include_zero.
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -37,6 +40,10 @@ class HeuristicConeSampler final : public Sampler {
         {ParamSpec::choice("frame", "world", {"world", "heuristic"},
                            "grid frame: world (paper) or a grid whose pole is u_g (count independent of u_g)"),
          [](HeuristicConeSampler& s, const std::string& frame) { s.heuristic_frame_ = frame == "heuristic"; }},
+        {ParamSpec::boolean("exact_heuristic", true,
+                            "also offer the exact direction of u_g at every magnitude (not in the paper's eq. (19), "
+                            "whose set is false)"),
+         &HeuristicConeSampler::exact_heuristic_},
     };
     return b;
   }
@@ -48,9 +55,13 @@ class HeuristicConeSampler final : public Sampler {
     dirs_ = grid_.directions();
     local_.clear();
     const Vec3 pole = Vec3::UnitZ();
-    local_.push_back(pole);
+    if (exact_heuristic_) local_.push_back(pole);
     for (const Vec3& d : dirs_)
-      if (within(d, pole) && (d - pole).norm() >= kSame) local_.push_back(d);
+      if (within(d, pole) && (!exact_heuristic_ || (d - pole).norm() >= kSame)) local_.push_back(d);
+    if (heuristic_frame_ && local_.empty())
+      p.fail("exact_heuristic", "no grid direction lies within k_u*pi of the cone's axis (k_u " +
+                                    std::to_string(half_angle_ / std::numbers::pi) +
+                                    "): raise k_u, refine the grid or set exact_heuristic: true");
     const int per_magnitude =
         heuristic_frame_ ? static_cast<int>(local_.size()) : static_cast<int>(dirs_.size()) + 1;
     capacity_ = std::max(per_magnitude, static_cast<int>(dirs_.size())) * grid_.n_u + (grid_.include_zero ? 1 : 0);
@@ -69,11 +80,12 @@ class HeuristicConeSampler final : public Sampler {
       const Vec3 axis = u_g / norm;
       if (heuristic_frame_) {
         const Eigen::Matrix3d r = frame_with_pole(axis);
-        for (const Vec3& d : local_) out.col(nd++) = r * d;  // local_[0] = +z goes exactly to the axis
+        for (const Vec3& d : local_) out.col(nd++) = r * d;  // +z (local_[0] if exact) goes exactly to the axis
       } else {
-        out.col(nd++) = axis;
+        if (exact_heuristic_) out.col(nd++) = axis;
         for (const Vec3& d : dirs_)
-          if (within(d, axis) && (d - axis).norm() >= kSame) out.col(nd++) = d;
+          if (within(d, axis) && (!exact_heuristic_ || (d - axis).norm() >= kSame)) out.col(nd++) = d;
+        if (nd == 0) throw std::runtime_error(empty_cone(axis));
       }
     }
     // Magnitudes: blocks k = n_u..2 from the unit block, then the unit block itself.
@@ -90,6 +102,13 @@ class HeuristicConeSampler final : public Sampler {
   static constexpr double kAngleTol = 1e-9;    // a direction on the cone's edge is inside
   static constexpr double kDegenerate = 1e-9;  // |u_g| below this: no cone axis
   static constexpr double kShortcut = 1e-6;    // rad: farther from the edge, the dot product decides
+
+  std::string empty_cone(const Vec3& axis) const {
+    return "heuristic_cone sampler: no grid direction lies within k_u*pi (k_u " +
+           std::to_string(half_angle_ / std::numbers::pi) + ") of u_g's direction (" + std::to_string(axis.x()) +
+           ", " + std::to_string(axis.y()) + ", " + std::to_string(axis.z()) +
+           ") and exact_heuristic is false: raise k_u, refine the grid or set exact_heuristic: true";
+  }
 
   // The angle test is atan2, accurate at the cone's edge. Directions more
   // than kShortcut rad from the edge are decided by the dot product alone
@@ -121,9 +140,10 @@ class HeuristicConeSampler final : public Sampler {
   }
 
   std::vector<Vec3> dirs_;   // the world grid's distinct directions
-  std::vector<Vec3> local_;  // heuristic frame: +z first, then the grid's directions within the cone around +z
+  std::vector<Vec3> local_;  // heuristic frame: +z first (exact_heuristic), then the grid's directions in the cone
   ControlGrid grid_;
   bool heuristic_frame_ = false;
+  bool exact_heuristic_ = true;
   double half_angle_ = 0.2 * std::numbers::pi;
   double cos_inside_ = 2.0, cos_outside_ = -2.0;  // dot products beyond which a direction is surely in / out
   int capacity_ = 0;

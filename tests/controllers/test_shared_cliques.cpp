@@ -104,6 +104,8 @@ TEST(SharedCliques, EveryVariantIdenticalToUnshared) {
   // different neighbour set in each clique; sharing starts once the flock
   // closes up (0 over the first 10 s, 8 % over 20 s).
   EXPECT_GT(reuse(expect_identical({"doors.yaml", "grf_uniform", {"time.duration=20"}})), 0.05);
+  // Every pair of a clique coupled (coupling whole_clique): pair matrices beyond r_s are shared too.
+  EXPECT_GT(reuse(expect_identical({"doors.yaml", "grf_paper", {"groups.*.controller.coupling=whole_clique"}})), 0.3);
 }
 
 TEST(SharedCliques, ThreadsIdenticalToUnshared) {

@@ -121,6 +121,22 @@ TEST(ObstacleDirection, MiddleBumpCaseEmptyForPaperDelta) {
   EXPECT_NEAR(rho_of(*ek, Vec3(0.3, 0.15, 0)), 0.5 * (1.0 + std::cos(kPi * 0.325 / 0.7)), 1e-9);
 }
 
+TEST(ObstacleDirection, DeltaAsBandFractionGivesFourSectors) {
+  // delta_as band_fraction: rho = 1 on [lambda, z_d), z_d = lambda + delta (1 - lambda) = 2/3 + 0.3/3 = 0.76667,
+  // then 0.5(1 + cos(pi (z - z_d)/(1 - z_d))) on [z_d, 1); z = y / 0.18 as above.
+  auto band = make<Energy>("{type: obstacle_direction, delta_as: band_fraction}");
+  auto written = make<Energy>("{type: obstacle_direction}");
+  EXPECT_NEAR(rho_of(*band, Vec3(0.3, 0.09, 0)), 2.0, 1e-12);                  // z = 0.5: Sector I
+  EXPECT_NEAR(rho_of(*band, Vec3(0.3, 0.126, 0)), 1.0, 1e-12);                 // z = 0.7: Sector II
+  EXPECT_NEAR(rho_of(*written, Vec3(0.3, 0.126, 0)), 0.38873953302184217, 1e-9);  // as written: the cosine
+  EXPECT_NEAR(rho_of(*band, Vec3(0.3, 0.144, 0)), 0.9504844339512093, 1e-9);   // z = 0.8: Sector III (python)
+  EXPECT_NEAR(rho_of(*band, Vec3(0.3, 0.162, 0)), 0.3887395330218425, 1e-9);   // z = 0.9
+  EXPECT_EQ(rho_of(*band, Vec3(0.3, 0.2, 0)), 0.0);                            // z = 1.11: Sector IV
+  // Continuous at z_d (the cosine starts at 1), unlike the written reading's jump at lambda.
+  EXPECT_NEAR(rho_of(*band, Vec3(0.3, 0.18 * 0.7666, 0)), 1.0, 1e-12);
+  EXPECT_NEAR(rho_of(*band, Vec3(0.3, 0.18 * 0.7668, 0)), 1.0, 1e-5);
+}
+
 TEST(ObstacleDirection, AngleTermUsesPredictedVelocityAndUgo) {
   auto e = make<Energy>("{type: obstacle_direction}");
   const std::vector<BetaPoint> obs = {static_point(Vec3(0.3, 0.05, 0))};
@@ -338,6 +354,7 @@ TEST(ObstacleDirection, DeclaredBounds) {
   EXPECT_THROW(make<Energy>("{type: obstacle_direction, delta: 0}"), ConfigError);
   EXPECT_THROW(make<Energy>("{type: obstacle_direction, delta: 1}"), ConfigError);
   EXPECT_THROW(make<Energy>("{type: obstacle_direction, k_rho: 1}"), ConfigError);
+  EXPECT_THROW(make<Energy>("{type: obstacle_direction, delta_as: fraction}"), ConfigError);
   EXPECT_THROW(make<Energy>("{type: obstacle_direction, k_delta: 0}"), ConfigError);
   EXPECT_THROW(make<Energy>("{type: obstacle_direction, k_ob: 0}"), ConfigError);
   EXPECT_THROW(make<Energy>("{type: obstacle_direction, k_od: -1}"), ConfigError);

@@ -1,5 +1,6 @@
 // obstacle_repulsion: psi_or against hand values, zero at and beyond r_f, the
-// k_n switch among dense static points, u_gor against finite differences, batching.
+// k_n switch among dense static points, u_gor against finite differences, batching,
+// and the risk-cone gate.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -177,10 +178,59 @@ TEST(ObstacleRepulsion, UnaryBatchEqualsColumnByColumnAndAdds) {
   EXPECT_GT(nonzero, 3);
 }
 
+// psi_or of one candidate at p with velocity v (the gate reads the relative velocity).
+double psi_moving(const Energy& e, const Vec3& p, const Vec3& v, const std::vector<BetaPoint>& obstacles) {
+  Agent a;
+  a.state = RobotState{p, v};
+  a.obstacles = obstacles;
+  UnaryInput in{a, std::span<const BetaPoint>(obstacles), {}, 0.15, Vec3::Zero(), Vec3::Zero(), Limits{}};
+  Eigen::Matrix3Xd pm = p, vm = v;
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(1);
+  e.add_unary(in, pm, vm, out);
+  return out(0);
+}
+
+TEST(ObstacleRepulsion, RiskConeGateActsOnlyInsideTheCone) {
+  auto always = make<Energy>("{type: obstacle_repulsion}");
+  auto gated = make<Energy>("{type: obstacle_repulsion, gate: risk_cone}");
+  // Static beta at the origin, robot at d = 0.3 on +x: theta_III = asin(1.5 * 0.12 / 0.3) = asin(0.6) = 36.87 deg;
+  // psi_or(0.3) = 2.1076330869179705 (PsiMatchesHandValues).
+  const Vec3 p(0.3, 0.0, 0.0);
+  const std::vector<BetaPoint> wall = {static_point(Vec3::Zero())};
+  struct Case {
+    Vec3 v;
+    bool inside;
+  };
+  for (const Case& c : {Case{Vec3(-0.2, 0.0, 0.0), true},    // theta 0
+                        Case{Vec3(-0.2, 0.1, 0.0), true},    // theta = atan(0.5) = 26.57 deg
+                        Case{Vec3(-0.2, 0.2, 0.0), false},   // 45 deg
+                        Case{Vec3(0.0, 0.2, 0.0), false},    // 90 deg
+                        Case{Vec3(0.2, 0.0, 0.0), false},    // moving away
+                        Case{Vec3::Zero(), false}}) {        // at rest relative to beta
+    EXPECT_NEAR(psi_moving(*always, p, c.v, wall), 2.1076330869179705, 1e-10) << c.v.transpose();
+    EXPECT_EQ(psi_moving(*gated, p, c.v, wall), c.inside ? psi_moving(*always, p, c.v, wall) : 0.0)
+        << c.v.transpose();
+    const RobotState s{p, c.v};
+    EXPECT_EQ(heuristic(*gated, s, wall).total, c.inside ? heuristic(*always, s, wall).total : Vec3::Zero())
+        << c.v.transpose();
+    EXPECT_NEAR(heuristic(*always, s, wall).total.x(), 35.98725036336204, 1e-9);  // ungated at any heading
+  }
+  // k_delta sets the cone: 1.1 * 0.12 / 0.3 = 0.44, theta_III = 26.10 deg < 26.57 deg.
+  auto narrow = make<Energy>("{type: obstacle_repulsion, gate: risk_cone, k_delta: 0.1}");
+  EXPECT_EQ(psi_moving(*narrow, p, Vec3(-0.2, 0.1, 0.0), wall), 0.0);
+  EXPECT_NEAR(psi_moving(*narrow, p, Vec3(-0.2, 0.05, 0.0), wall), 2.1076330869179705, 1e-10);  // 14 deg
+  // A dynamic beta: the relative velocity decides. r_sum 0.24, theta_III = asin(min(1, 1.2)) = 90 deg.
+  const std::vector<BetaPoint> robot = {sphere(Vec3::Zero(), 0.12, Vec3(0.2, 0.0, 0.0))};
+  EXPECT_NEAR(psi_moving(*gated, p, Vec3::Zero(), robot), 2.1076330869179705, 1e-10);  // it comes at us
+  EXPECT_EQ(psi_moving(*gated, p, Vec3(0.3, 0.0, 0.0), robot), 0.0);                  // we outrun it
+}
+
 TEST(ObstacleRepulsion, DeclaredBounds) {
   EXPECT_THROW(make<Energy>("{type: obstacle_repulsion, k_or: 0}"), ConfigError);
   EXPECT_THROW(make<Energy>("{type: obstacle_repulsion, r_f: 0}"), ConfigError);
   EXPECT_THROW(make<Energy>("{type: obstacle_repulsion, k_n: -1}"), ConfigError);
+  EXPECT_THROW(make<Energy>("{type: obstacle_repulsion, gate: heading}"), ConfigError);
+  EXPECT_THROW(make<Energy>("{type: obstacle_repulsion, k_delta: 0}"), ConfigError);
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // and in a frame whose pole is u_g; hand counts, every candidate inside the
 // cone, the exact u_g direction, agreement with the filtered uniform grid, a
 // count independent of u_g's direction in the heuristic frame, the fallback
-// to the uniform set at u_g = 0, include_zero, bounds, no allocation.
+// to the uniform set at u_g = 0, include_zero, bounds, no allocation, and the
+// paper's set without the exact u_g direction (exact_heuristic: false).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>  // cross(): no longer reached through FCL
@@ -65,6 +66,45 @@ TEST(HeuristicCone, DefaultsAreThePapers) {
   auto s = make<Sampler>("{type: heuristic_cone}");
   // k_u = 0.2, world frame: at u_g = +z the pole and the phi = 60 deg ring (30 deg away) are kept.
   EXPECT_EQ(draw(*s, Vec3(0, 0, 0.3)).cols(), 26);
+}
+
+TEST(HeuristicCone, WithoutExactHeuristicTheSetIsTheGridInTheCone) {
+  // u_g at theta = 15 deg on the equator, off the grid. Within 36 deg (k_u = 0.2) by hand:
+  // (theta, phi) = (0, 0) 15 deg, (30, 0) 15 deg, (0, +-30) and (30, +-30) 33.2 deg; (-30, 0) and (60, 0)
+  // are 45 deg away, (-30, +-30) and (60, +-30) 52.3 deg, phi = 60 at least 60 deg: 6 grid directions.
+  const double t = 15.0 * kPi / 180.0;
+  const Vec3 u_g = 0.3 * Vec3(std::cos(t), std::sin(t), 0.0);
+  auto paper = make<Sampler>("{type: heuristic_cone, exact_heuristic: false}");
+  auto exact = make<Sampler>("{type: heuristic_cone}");
+  const Eigen::Matrix3Xd u = draw(*paper, u_g);
+  ASSERT_EQ(u.cols(), 12);               // 6 directions x 2 magnitudes
+  EXPECT_EQ(draw(*exact, u_g).cols(), 14);  // and the exact direction at each magnitude
+  const double d30 = 30.0 * kPi / 180.0;
+  auto e = [](double th, double ph) { return Vec3(std::cos(ph) * std::cos(th), std::cos(ph) * std::sin(th), std::sin(ph)); };
+  // Grid order (phi outer, theta inner), magnitude 0.2 first.
+  const std::vector<Vec3> expected = {e(0, 0), e(d30, 0), e(0, d30), e(d30, d30), e(0, -d30), e(d30, -d30)};
+  for (size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_LT((u.col(static_cast<Eigen::Index>(k)) - 0.2 * expected[k]).norm(), 1e-12) << k;
+    EXPECT_LT((u.col(static_cast<Eigen::Index>(k + 6)) - 0.4 * expected[k]).norm(), 1e-12) << k;
+  }
+  EXPECT_EQ(count_close(u, 0.4 * u_g.normalized(), 1e-9), 0);  // u_g's own direction is not offered
+  // u_g on the grid (+x): the same 5 directions either way.
+  EXPECT_EQ(draw(*paper, Vec3(0.7, 0, 0)).cols(), 10);
+  // Heuristic frame: the pole is a grid direction for k_phi = 12, so the set is the same either way.
+  auto local = make<Sampler>("{type: heuristic_cone, frame: heuristic, exact_heuristic: false}");
+  EXPECT_EQ(draw(*local, u_g).cols(), draw(*make<Sampler>("{type: heuristic_cone, frame: heuristic}"), u_g).cols());
+}
+
+TEST(HeuristicCone, WithoutExactHeuristicAnEmptyConeIsAnError) {
+  // k_u = 0.01 (1.8 deg) around an off-grid u_g holds no grid direction.
+  auto thin = make<Sampler>("{type: heuristic_cone, k_u: 0.01, exact_heuristic: false}");
+  const double t = 15.0 * kPi / 180.0;
+  Eigen::Matrix3Xd out(3, thin->capacity());
+  EXPECT_THROW(thin->sample(Vec3(std::cos(t), std::sin(t), 0.0), 0.4, out), std::runtime_error);
+  EXPECT_EQ(thin->sample(Vec3(1.0, 0.0, 0.0), 0.4, out), 2);  // on the grid: itself
+  // Heuristic frame, k_phi = 5: no grid direction within 1.8 deg of +z, known at configure time.
+  EXPECT_THROW(make<Sampler>("{type: heuristic_cone, k_u: 0.01, k_phi: 5, frame: heuristic, exact_heuristic: false}"),
+               ConfigError);
 }
 
 TEST(HeuristicCone, WorldFrameHandCounts) {

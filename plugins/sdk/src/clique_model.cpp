@@ -24,8 +24,10 @@ void CliqueModel::reserve(size_t members) {
   grow(near_, members * members);
 }
 
-void CliqueModel::begin(const Observation& obs, CliqueCache& cache, uint64_t snapshot, bool shared) {
+void CliqueModel::begin(const Observation& obs, CliqueCache& cache, uint64_t snapshot, bool shared,
+                        bool whole_clique) {
   obs_ = &obs;
+  whole_clique_ = whole_clique;
   cache_ = &cache;
   snapshot_ = snapshot;
   shared_ = shared;
@@ -59,7 +61,7 @@ int64_t CliqueModel::pair_doubles(int64_t& pairs) const {
   pairs = 0;
   for (int a = 0; a < c_; ++a)
     for (int b = a + 1; b < c_; ++b)
-      if (near(a, b)) {
+      if (coupled(a, b)) {
         doubles += static_cast<int64_t>(count_[static_cast<size_t>(a)]) * count_[static_cast<size_t>(b)];
         ++pairs;
       }

@@ -1,6 +1,7 @@
 // The clique model a predictive controller builds for robot i (Algorithm 1,
 // steps 1-2): who perceives whom, one member block per clique member and one
-// pair matrix per pair of members within r_s of each other, each claimed from
+// pair matrix per coupled pair of members (those within r_s of each other, or
+// with whole-clique coupling every pair of the clique), each claimed from
 // a CliqueCache (the group's, shared, or a private one) and computed only by
 // the call that claims it first. What a block holds is the controller's: the
 // model asks it to fill the blocks this call must compute.
@@ -29,8 +30,11 @@ class GIBBSFLOCK_SDK_LOCAL CliqueModel {
 
   // Starts robot i's model: which members are within r_s of each other at t,
   // and their visiting order. Cache keys are robot ids when `shared`, clique
-  // indices otherwise (a hand-made clique may leave ids unset).
-  void begin(const Observation& obs, CliqueCache& cache, uint64_t snapshot, bool shared);
+  // indices otherwise (a hand-made clique may leave ids unset). With
+  // `whole_clique` every pair of members is coupled (Algorithm 1's psi_two
+  // sums over the whole clique), not only those within r_s of each other; the
+  // neighbours of a member (its heuristic) stay those within r_s.
+  void begin(const Observation& obs, CliqueCache& cache, uint64_t snapshot, bool shared, bool whole_clique);
   int size() const { return c_; }
 
   // Member h's neighbours (the other members within r_s of it) in visiting
@@ -77,10 +81,10 @@ class GIBBSFLOCK_SDK_LOCAL CliqueModel {
   // (also counted as energy evaluations) and each member's count.
   int64_t count_candidates();
   std::span<const int> counts() const { return {count_.data(), static_cast<size_t>(c_)}; }
-  // Doubles of the pair matrices of every pair within r_s, and how many pairs.
+  // Doubles of the pair matrices of every coupled pair, and how many pairs.
   int64_t pair_doubles(int64_t& pairs) const;
 
-  // Claims the pair matrix of every pair of members within r_s (oriented in
+  // Claims the pair matrix of every coupled pair of members (oriented in
   // visiting order); `fill(block)` computes one this call must (the model
   // publishes it). Couples each into `mf`. Returns false if the cache refused
   // a claim.
@@ -88,7 +92,7 @@ class GIBBSFLOCK_SDK_LOCAL CliqueModel {
   bool pairs(MeanField& mf, Fill&& fill) {
     for (int a = 0; a < c_; ++a)
       for (int b = a + 1; b < c_; ++b) {
-        if (!near(a, b)) continue;
+        if (!coupled(a, b)) continue;
         const int lo = before(a, b) ? a : b, hi = lo == a ? b : a;
         const MemberBlock& blo = block(lo);
         const MemberBlock& bhi = block(hi);
@@ -113,6 +117,7 @@ class GIBBSFLOCK_SDK_LOCAL CliqueModel {
 
  private:
   bool near(int a, int b) const { return near_[static_cast<size_t>(a * c_ + b)] != 0; }
+  bool coupled(int a, int b) const { return whole_clique_ || near(a, b); }
   int32_t key(int h) const { return shared_ ? obs_->clique[static_cast<size_t>(h)].id : static_cast<int32_t>(h); }
   // Visiting order: ascending id, clique index on ties.
   bool before(int a, int b) const {
@@ -133,6 +138,7 @@ class GIBBSFLOCK_SDK_LOCAL CliqueModel {
   CliqueCache* cache_ = nullptr;
   uint64_t snapshot_ = 0;
   bool shared_ = false;
+  bool whole_clique_ = false;
   int c_ = 0;
   int64_t evaluations_ = 0, reused_ = 0;
   std::vector<char> near_;  // c x c
