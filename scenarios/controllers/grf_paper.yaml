@@ -1,5 +1,7 @@
 # The paper's controller with the paper's table, verbatim (Table "Algorithm
-# parameters"; H = 0.15 s, k_theta = k_phi = 12, n_u = 2, k_u = 0.2).
+# parameters"; H = 0.15 s, k_theta = k_phi = 12, n_u = 2, k_u = 0.2). The open
+# readings of the paper keep the options' defaults (docs/deviations.md,
+# "Readings"; e.g. the cone also offers the exact u_g direction).
 type: grf_predictive
 horizon: 0.15
 inference: {tolerance: 1.0e-6, max_iterations: 50}

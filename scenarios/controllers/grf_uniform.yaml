@@ -1,10 +1,9 @@
-# The non-heuristic version: grf_heuristic's gains with the uniform sampler
-# (the paper's k_u = 1: every grid candidate is evaluated), and its safety_filter
-# (with this sampler the uniform fallback re-filters the same full grid).
+# The paper's non-heuristic version: grf_paper with the uniform sampler, i.e.
+# without u_g's cone (the paper's k_u = 1: every grid candidate is evaluated),
+# all else as grf_paper (no safety filter). With the filter: grf_uniform_filtered.
 type: grf_predictive
 horizon: 0.15
 inference: {tolerance: 1.0e-6, max_iterations: 50}
-safety_filter: {enabled: true, horizon: 0.5, margin: 0.03, fallback: uniform}
 sampler: {type: uniform, k_theta: 12, k_phi: 12, n_u: 2}
 energies:
   - {type: inter_robot, k_a: 12, k_t: 2, r_f: 0.421, k_av: 40}

@@ -11,11 +11,16 @@ inter_robot:
 obstacle_direction:
   - {}
   - {u_go: per_obstacle}
+  - {delta_as: band_fraction}
+obstacle_repulsion:
+  - {}
+  - {gate: risk_cone, k_delta: 0.7}
 
 # samplers: the defaults and a coarse, wide variant
 heuristic_cone:
   - {}
   - {k_theta: 5, k_phi: 3, n_u: 3, k_u: 0.7, include_zero: true, frame: heuristic}
+  - {exact_heuristic: false}
 uniform:
   - {}
   - {k_theta: 7, k_phi: 5, n_u: 1, include_zero: true}
@@ -57,5 +62,16 @@ grf_predictive:
   - ../../scenarios/controllers/grf_heuristic.yaml
   - ../../scenarios/controllers/grf_paper.yaml
   - ../../scenarios/controllers/grf_uniform.yaml
+  - ../../scenarios/controllers/grf_uniform_filtered.yaml
+  - ../../scenarios/controllers/grf_paper_n8.yaml
+  - type: grf_predictive
+    coupling: whole_clique
+    sampler: {type: heuristic_cone, exact_heuristic: false}
+    energies:
+      - {type: inter_robot}
+      - {type: obstacle_repulsion, gate: risk_cone}
+      - {type: obstacle_direction, delta_as: band_fraction}
+      - {type: goal_position}
+      - {type: goal_velocity}
 olfati_saber: [../../scenarios/controllers/olfati_saber.yaml]
 vasarhelyi: [../../scenarios/controllers/vasarhelyi.yaml]

@@ -34,7 +34,8 @@ TEST(NoAllocation, StepsAfterTheFirstDoNotAllocate) {
   // Every buffer is sized before the loop (or, thread-wise, in the first
   // step): count every step of the 80 s run after the first, through the
   // crossing, both doors, the walls and the goals.
-  for (const char* preset : {"grf_heuristic", "grf_uniform", "apf_heuristic", "olfati_saber", "vasarhelyi"}) {
+  for (const char* preset : {"grf_heuristic", "grf_uniform", "grf_uniform_filtered", "apf_heuristic", "olfati_saber",
+                             "vasarhelyi"}) {
     EXPECT_EQ(allocations_in_steps(preset, 1, 1, 1599), 0) << preset;
   }
 }
