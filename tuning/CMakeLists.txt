@@ -17,7 +17,7 @@ add_library(gibbsflock_tuning STATIC
 target_include_directories(gibbsflock_tuning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Ceres::ceres is the static libceres.a; that is fine here because it only ends up
 # in executables (gibbsflock, the tests), never in a shared library.
-target_link_libraries(gibbsflock_tuning PUBLIC gibbsflock PRIVATE NLopt::nlopt Ceres::ceres yaml-cpp
+target_link_libraries(gibbsflock_tuning PUBLIC gibbsflock PRIVATE NLopt::nlopt Ceres::ceres
   nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(gibbsflock_tuning PRIVATE
   GIBBSFLOCK_TUNING_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

@@ -105,23 +105,35 @@ void print_summary(const RunMetrics& m, const std::string& out) {
             << fixed(m.controller_stats.iterations_per_robot_step, 2) << "\n";
 }
 
-std::function<void(int64_t, int64_t)> progress_printer(bool quiet) {
-  if (quiet) return {};
-  const bool tty = isatty(STDERR_FILENO);
-  auto last = std::make_shared<int>(-1);
-  return [tty, last](int64_t k, int64_t n) {
+namespace {
+// The progress of one run after each step: k of n steps done.
+class ProgressPrinter : public StepObserver {
+ public:
+  ProgressPrinter() : tty_(isatty(STDERR_FILENO)) {}
+  void on_step(const Simulation& sim, const StepView& step) override { print(step.step + 1, sim.total_steps()); }
+
+ private:
+  void print(int64_t k, int64_t n) {
     const int pct = static_cast<int>(100 * k / std::max<int64_t>(1, n));
-    if (tty) {
-      if (pct == *last && k != n) return;
-      *last = pct;
+    if (tty_) {
+      if (pct == last_ && k != n) return;
+      last_ = pct;
       const int width = 40, fill = pct * width / 100;
       std::cerr << "\r[" << std::string(static_cast<size_t>(fill), '#') << std::string(static_cast<size_t>(width - fill), ' ')
                 << "] " << pct << "% step " << k << "/" << n << (k == n ? "\n" : "") << std::flush;
-    } else if (pct / 10 != *last / 10 || k == n) {
-      *last = pct;
+    } else if (pct / 10 != last_ / 10 || k == n) {
+      last_ = pct;
       std::cerr << "progress: " << pct << "% (step " << k << "/" << n << ")\n";
     }
-  };
+  }
+  bool tty_;
+  int last_ = -1;
+};
+}  // namespace
+
+std::unique_ptr<StepObserver> progress_printer(bool quiet) {
+  if (quiet) return nullptr;
+  return std::make_unique<ProgressPrinter>();
 }
 
 std::function<void(size_t, size_t)> batch_progress(bool quiet) {

@@ -21,6 +21,7 @@ struct RunArgs {
   std::string out;
   bool force = false, quiet = false, figures = false;
   int threads = default_threads();
+  std::string commands = "in-process";
   SweepSpec sweep;
 };
 
@@ -30,6 +31,9 @@ void add_run_options(CLI::App& run, RunArgs& a) {
   run.add_flag("--force", a.force, "replace an existing result folder");
   run.add_option("--threads", a.threads, "threads across robots (default: all cores)")->check(CLI::PositiveNumber);
   run.add_flag("--quiet", a.quiet, "no progress output");
+  run.add_option("--commands", a.commands,
+                 "where the commands come from: in-process (one controller per robot, the default) or nodes (one "
+                 "robot's node per robot, as each process of `launch --transport dds` computes them; same result)");
   run.add_option("--sweep", a.sweep.sweep, "PATH=V1,V2,...: one run per value (and per seed of --seeds); writes sweep.json/.md");
   run.add_option("--sweep-labels", a.sweep.labels, "with --sweep: labels of the values for tables and plots (e.g. 2,4,6,8)");
   run.add_option("--sweep-name", a.sweep.label_name, "with --sweep: name of the swept quantity (e.g. robots_per_group)");
@@ -44,6 +48,10 @@ void check_run_args(const RunArgs& a) {
   if (!s.sweep.empty() && a.scene.seed >= 0) throw ConfigError(SourceLoc{"--seed", 0, 0}, "", "with --sweep use --seeds");
   if (a.scene.file.empty() && (s.sweep.rfind("scene=", 0) != 0))
     throw ConfigError(SourceLoc{"run", 0, 0}, "", "a scene file is required (or --sweep scene=A.yaml,B.yaml)");
+  if (a.commands != "in-process" && a.commands != "nodes")
+    throw ConfigError(SourceLoc{"--commands " + a.commands, 0, 0}, "", "expected in-process or nodes");
+  if (!s.sweep.empty() && a.commands != "in-process")
+    throw ConfigError(SourceLoc{"--commands", 0, 0}, "", "--commands goes with a single run, not with --sweep");
 }
 
 int run_sweep(const RunArgs& a, Registry& registry) {
@@ -66,7 +74,9 @@ int run_one(const RunArgs& a, Registry& registry) {
   opts.out_dir = a.out.empty() ? default_out(a.scene, scene, "") : a.out;
   opts.force = a.force;
   opts.threads = a.threads;
-  opts.progress = progress_printer(a.quiet);
+  opts.commands = a.commands == "nodes" ? CommandSourceKind::kNodes : CommandSourceKind::kInProcess;
+  const auto progress = progress_printer(a.quiet);
+  if (progress) opts.observers.push_back(progress.get());
   const RunResult r = run_scene(scene, registry, opts);
   print_summary(r.metrics, r.out_dir);
   return a.figures ? make_figures(r.out_dir) : kOk;

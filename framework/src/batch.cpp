@@ -51,6 +51,14 @@ std::vector<uint64_t> parse_seeds(const std::string& text) {
   return seeds;
 }
 
+namespace {
+// How a failed job is named: its folder, or without one its scene and seed.
+std::string job_name(const BatchJob& job) {
+  if (!job.out_dir.empty()) return job.out_dir;
+  return "scene " + job.scene.params.get_string("name") + ", seed " + std::to_string(job.scene.params.get_int("seed"));
+}
+}  // namespace
+
 std::vector<RunResult> run_batch(const std::vector<BatchJob>& jobs, const Registry& registry, int parallel, bool force,
                                  const std::function<void(size_t, size_t)>& progress) {
   std::vector<RunResult> results(jobs.size());
@@ -72,7 +80,7 @@ std::vector<RunResult> run_batch(const std::vector<BatchJob>& jobs, const Regist
         stopped = true;  // the folder is marked interrupted; the batch ends below
         return;
       } catch (const std::exception& e) {
-        errors[k] = jobs[k].out_dir + ": " + e.what();
+        errors[k] = job_name(jobs[k]) + ": " + e.what();
       }
       const size_t d = ++done;
       if (progress) {

@@ -173,7 +173,7 @@ void RobotNode::record_skipped(int64_t step, const HeardStates& heard) {
   }
 }
 
-Vec3 RobotNode::compute(int64_t step, const HeardStates& heard, ControlReport& report) {
+Observation RobotNode::observe(int64_t step, const HeardStates& heard) {
   const size_t n = static_cast<size_t>(robot_count());
   if (heard.states.size() != n || heard.u_prev.size() != n || heard.group.size() != n || heard.known.size() != n ||
       (!heard.age.empty() && heard.age.size() != n))
@@ -192,9 +192,12 @@ Vec3 RobotNode::compute(int64_t step, const HeardStates& heard, ControlReport& r
   if (sensing_->exact()) perceive_exact(in, heard);
   else perceive_through_model(step, t, in, heard);
   last_step_ = step;
+  return make_observation(t, dt(), step, limits(), std::span<const Agent>(clique_.data(), clique_.size()),
+                          group_runtime().reference.get(), 0);
+}
 
-  const Observation obs = make_observation(t, dt(), step, limits(), std::span<const Agent>(clique_.data(), clique_.size()),
-                                           group_runtime().reference.get(), 0);
+Vec3 RobotNode::compute(int64_t step, const HeardStates& heard, ControlReport& report) {
+  const Observation obs = observe(step, heard);
   report = ControlReport{};
   Vec3 u;
   try {

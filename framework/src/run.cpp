@@ -243,7 +243,6 @@ void fly(Simulation& sim, const RunOptions& options, RunResult& r) {
   const auto t0 = std::chrono::steady_clock::now();  // the wall time of the run, not of waiting for nodes
   while (sim.step_index() < sim.total_steps()) {
     sim.step();
-    if (options.progress) options.progress(sim.step_index(), sim.total_steps());
     if (interrupt_requested()) throw RunInterruptedAt(sim.step_index());
   }
   sim.finish();
@@ -264,7 +263,7 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
     check_output_dir(options.out_dir, options.force);
     check_recording_fits(scene, options.out_dir);
   }
-  Simulation sim(scene, registry, SimulationOptions{options.threads, options.transport});
+  Simulation sim(scene, registry, SimulationOptions{options.threads, options.transport, options.commands});
   std::optional<ResultFolder> folder;
   if (to_folder) {
     folder.emplace(options.out_dir, options.force, scene, sim);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "gibbsflock/command_sources.hpp"
 #include "gibbsflock/metrics.hpp"
@@ -9,7 +10,7 @@
 namespace gibbsflock {
 
 Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int threads)
-    : Simulation(scene, registry, SimulationOptions{threads, nullptr}) {}
+    : Simulation(scene, registry, SimulationOptions{threads, nullptr, CommandSourceKind::kInProcess}) {}
 
 Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const SimulationOptions& options)
     : scene_(std::make_unique<SceneRuntime>(scene, registry, options.threads)),
@@ -17,7 +18,11 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
       loop_(options.threads),
       sensing_(*scene_),
       perception_(*scene_, !sensing_.exact()) {
+  if (transport_ && options.commands != CommandSourceKind::kInProcess)
+    throw std::invalid_argument("Simulation: a transport brings the commands; CommandSourceKind::kNodes goes without one");
   if (transport_) commands_ = std::make_unique<TransportCommands>(*transport_);
+  else if (options.commands == CommandSourceKind::kNodes)
+    commands_ = std::make_unique<RobotNodeCommands>(scene, registry, robot_count(), loop_);
   else commands_ = std::make_unique<InProcessControllers>(*scene_, loop_);
   metrics_ = std::make_unique<MetricsAccumulator>(*scene_);
   budget_ = std::make_unique<ControlBudget>(*scene_, *metrics_);
@@ -116,15 +121,6 @@ Observation Simulation::observation(int i) {
   const auto& clique = cliques_[static_cast<size_t>(i)];
   return make_observation(time(), dt(), step_, limits(), std::span<const Agent>(clique.data(), clique.size()),
                           scene_->group_of_robot(i).reference.get(), sensing_.exact() ? snapshot_ : 0);
-}
-
-Vec3 Simulation::compute_control(int i, ControlReport& report) {
-  auto* in_process = dynamic_cast<InProcessControllers*>(commands_.get());
-  if (!in_process) throw RunError("compute_control needs the in-process controllers");
-  Observation obs = observation(i);
-  obs.snapshot = 0;  // a robot alone: nothing shared
-  report = ControlReport{};
-  return in_process->controller(i).compute(obs, report);
 }
 
 // The step's commands from the command source; a failed controller ends the run before the plant.

@@ -368,11 +368,50 @@ void emit_params(YAML::Emitter& em, const Params& p) {
   }
   em << YAML::EndMap;
 }
+
+// A tree as read: scalars keep their text (and their quotes); sequences of scalars
+// and maps of scalars in flow style, like the shipped presets.
+void emit_node(YAML::Emitter& em, const ConfigNode& n) {
+  switch (n.kind) {
+    case ConfigNode::Kind::Null: em << YAML::Null; break;
+    case ConfigNode::Kind::Scalar:
+      if (n.quoted) em << YAML::DoubleQuoted << n.scalar;
+      else em << n.scalar;
+      break;
+    case ConfigNode::Kind::Sequence: {
+      bool flat = true;
+      for (const auto& i : n.items) flat = flat && i.is_scalar();
+      if (flat) em << YAML::Flow;
+      em << YAML::BeginSeq;
+      for (const auto& i : n.items) emit_node(em, i);
+      em << YAML::EndSeq;
+      break;
+    }
+    case ConfigNode::Kind::Map: {
+      bool flat = true;
+      for (const auto& [k, v] : n.entries) flat = flat && (v.is_scalar() || v.kind == ConfigNode::Kind::Null);
+      if (flat) em << YAML::Flow;
+      em << YAML::BeginMap;
+      for (const auto& [k, v] : n.entries) {
+        em << YAML::Key << k << YAML::Value;
+        emit_node(em, v);
+      }
+      em << YAML::EndMap;
+      break;
+    }
+  }
+}
 }  // namespace
 
 std::string emit_params_yaml(const Params& params) {
   YAML::Emitter em;
   emit_params(em, params);
+  return std::string(em.c_str()) + "\n";
+}
+
+std::string emit_config_yaml(const ConfigNode& node) {
+  YAML::Emitter em;
+  emit_node(em, node);
   return std::string(em.c_str()) + "\n";
 }
 

@@ -103,3 +103,26 @@ TEST(Cli, SweepWritesJsonAndMarkdownPerValue) {
   EXPECT_LT(candidates(c0), candidates(c1));
   EXPECT_EQ(run_cli("run " + kSrc + "/scenarios/doors.yaml --seeds 1-2 --out " + dir + "/t", &out), 2) << out;  // --seeds needs --sweep
 }
+
+// --commands nodes: every robot's command from its own node, the same trajectory as the
+// in-process default. Progress is a step observer: without a terminal, a line per 10 % of
+// the steps (20 steps: every second one), the first at step 2.
+TEST(Cli, RunWithNodesEqualsTheDefaultAndPrintsItsProgress) {
+  const std::string dir = gibbsflock::testing::temp_dir("cli_nodes");
+  const std::string args = "run " + kSrc + "/scenarios/doors.yaml --set time.duration=1 --threads 1 --out " + dir;
+  std::string out;
+  ASSERT_EQ(run_cli(args + "/a --quiet", &out), 0) << out;
+  EXPECT_EQ(out.find("progress:"), std::string::npos) << out;
+  ASSERT_EQ(run_cli(args + "/b --commands nodes", &out), 0) << out;
+  std::string expected;
+  for (int k = 2; k <= 20; k += 2)
+    expected += "progress: " + std::to_string(5 * k) + "% (step " + std::to_string(k) + "/20)\n";
+  EXPECT_EQ(out.substr(0, expected.size()), expected) << out;
+  EXPECT_EQ(out.find("progress:", expected.size()), std::string::npos) << out;
+  ASSERT_FALSE(read(dir + "/a/trajectory.csv").empty());
+  EXPECT_EQ(read(dir + "/a/trajectory.csv"), read(dir + "/b/trajectory.csv"));
+  EXPECT_EQ(run_cli(args + "/c --commands elsewhere", &out), 2) << out;
+  EXPECT_NE(out.find("expected in-process or nodes"), std::string::npos) << out;
+  EXPECT_EQ(run_cli(args + "/d --commands nodes --sweep time.duration=1,2", &out), 2) << out;
+  EXPECT_NE(out.find("not with --sweep"), std::string::npos) << out;
+}

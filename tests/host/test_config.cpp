@@ -206,6 +206,16 @@ TEST(Config, EffectiveConfigWritesDefaultsAndReadsBack) {
   EXPECT_EQ(yaml.substr(yaml.find("\nname")), yaml2.substr(yaml2.find("\nname")));
 }
 
+// The tree writer keeps each scalar's text and quotes (no defaults, no reformatting):
+// maps and sequences of scalars in flow style, the rest in block style.
+TEST(Config, ConfigTreeWritesBackAsRead) {
+  const ConfigNode n = parse_yaml_string(
+      "type: grf_predictive\nk_u: 0.30\nlabel: \"7\"\nsampler: {type: cone, n: 5}\nlist: [1, 2.50]\nnone: ~\n", "t.yaml");
+  EXPECT_EQ(emit_config_yaml(n),
+            "type: grf_predictive\nk_u: 0.30\nlabel: \"7\"\nsampler: {type: cone, n: 5}\nlist: [1, 2.50]\nnone: ~\n");
+  EXPECT_EQ(emit_config_yaml(*n.get("sampler")), "{type: cone, n: 5}\n");
+}
+
 TEST(Config, NearestName) {
   EXPECT_EQ(nearest_name("jiter", {"jitter", "spacing"}), "jitter");
   EXPECT_EQ(nearest_name("zzzzzz", {"jitter", "spacing"}), "");

@@ -97,7 +97,13 @@ TEST(TuningRun, ShortTuneWritesAPresetThatReproducesItsBestAndWritesEverything) 
   EXPECT_EQ(doc["holdout"]["seeds"].size(), 2u);
   EXPECT_TRUE(fs::exists(dir / "report.md"));
   EXPECT_TRUE(fs::exists(dir / "holdout" / "tuned" / "seed11" / "metrics.json"));
-  EXPECT_FALSE(fs::exists(dir / "work"));
+  // The evaluations ran with no sink: the folder holds the tune's own outputs and the held-out runs only.
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_TRUE(name == "tuning.json" || name == "report.md" || name == "fig_convergence.png" || name == "controllers" ||
+                name == "holdout")
+        << name;
+  }
   std::ifstream rep(dir / "report.md");
   std::stringstream rs;
   rs << rep.rdbuf();

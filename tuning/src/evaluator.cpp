@@ -20,14 +20,11 @@ std::vector<uint64_t> point_key(const Point& u) {
 }
 
 SimulationProblem::SimulationProblem(const EvaluationSetup& setup, Registry& registry, std::vector<uint64_t> seeds,
-                                     int threads, std::string work_dir)
-    : setup_(setup), registry_(registry), seeds_(std::move(seeds)), threads_(std::max(1, threads)),
-      work_dir_(std::move(work_dir)) {}
+                                     int threads)
+    : setup_(setup), registry_(registry), seeds_(std::move(seeds)), threads_(std::max(1, threads)) {}
 
-SceneOptions SimulationProblem::options_for(const std::vector<Override>& extra, uint64_t seed, bool lean) const {
+SceneOptions SimulationProblem::options_for(const std::vector<Override>& extra, uint64_t seed) const {
   SceneOptions o = setup_.base;
-  // Tuning runs keep metrics only: one trajectory row per 10^6 steps (the metrics do not depend on it).
-  if (lean) o.overrides.push_back(Override{"output.record_every", "1000000"});
   for (const auto& e : extra) o.overrides.push_back(e);
   o.seed = seed;
   return o;
@@ -67,7 +64,8 @@ std::vector<PointResult> SimulationProblem::evaluate(const std::vector<Point>& x
   }
   if (todo.empty()) return out;
   const auto t0 = std::chrono::steady_clock::now();
-  // Scenes first (serially: loading may touch the registry), then every run of every point in one batch.
+  // Scenes first (serially: loading may touch the registry), then every run of every point in one batch,
+  // with no sink: an evaluation needs the metrics only.
   std::vector<PointDetail> details(todo.size());
   std::vector<BatchJob> jobs;
   std::vector<std::pair<size_t, size_t>> owner;  // job -> (todo slot, seed slot)
@@ -76,11 +74,8 @@ std::vector<PointResult> SimulationProblem::evaluate(const std::vector<Point>& x
     const auto overrides = setup_.space.overrides(xs[todo[k]]);
     std::vector<BatchJob> mine;
     try {
-      for (size_t s = 0; s < seeds_.size(); ++s) {
-        BatchJob job{load_scene(setup_.scene_file, options_for(overrides, seeds_[s], true), registry_), ""};
-        job.out_dir = (fs::path(work_dir_) / ("p" + std::to_string(k)) / ("seed" + std::to_string(seeds_[s]))).string();
-        mine.push_back(std::move(job));
-      }
+      for (size_t s = 0; s < seeds_.size(); ++s)
+        mine.push_back(BatchJob{load_scene(setup_.scene_file, options_for(overrides, seeds_[s]), registry_), ""});
     } catch (const ConfigError& e) {
       details[k].error = e.what();
       continue;
@@ -141,7 +136,7 @@ std::vector<std::vector<MetricValues>> SimulationProblem::run_configs(const std:
   std::vector<BatchJob> jobs;
   for (size_t c = 0; c < extra.size(); ++c)
     for (uint64_t seed : seeds) {
-      BatchJob job{load_scene(setup_.scene_file, options_for(extra[c], seed, false), registry_), ""};
+      BatchJob job{load_scene(setup_.scene_file, options_for(extra[c], seed), registry_), ""};
       job.out_dir = (fs::path(out_root) / labels[c] / ("seed" + std::to_string(seed))).string();
       jobs.push_back(std::move(job));
     }

@@ -1,7 +1,5 @@
 #include "gibbsflock/tuning/report.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -91,44 +89,7 @@ std::string verdict(const ReportSide& d, const ReportSide& t) {
   return "equal";
 }
 
-void emit(YAML::Emitter& em, const ConfigNode& n) {
-  switch (n.kind) {
-    case ConfigNode::Kind::Null: em << YAML::Null; break;
-    case ConfigNode::Kind::Scalar:
-      if (n.quoted) em << YAML::DoubleQuoted << n.scalar;
-      else em << n.scalar;
-      break;
-    case ConfigNode::Kind::Sequence: {
-      bool flat = true;
-      for (const auto& i : n.items) flat = flat && i.is_scalar();
-      if (flat) em << YAML::Flow;
-      em << YAML::BeginSeq;
-      for (const auto& i : n.items) emit(em, i);
-      em << YAML::EndSeq;
-      break;
-    }
-    case ConfigNode::Kind::Map: {
-      bool flat = true;
-      for (const auto& [k, v] : n.entries) flat = flat && (v.is_scalar() || v.kind == ConfigNode::Kind::Null);
-      if (flat) em << YAML::Flow;
-      em << YAML::BeginMap;
-      for (const auto& [k, v] : n.entries) {
-        em << YAML::Key << k << YAML::Value;
-        emit(em, v);
-      }
-      em << YAML::EndMap;
-      break;
-    }
-  }
-}
-
 }  // namespace
-
-std::string emit_config_yaml(const ConfigNode& node) {
-  YAML::Emitter em;
-  emit(em, node);
-  return std::string(em.c_str()) + "\n";
-}
 
 std::string report_markdown(const ReportInput& in) {
   std::ostringstream o;

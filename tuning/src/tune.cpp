@@ -95,6 +95,7 @@ std::string preset_base(const TuneOptions& o, const std::string& controller, con
 void clear_outputs(const fs::path& dir) {
   std::error_code ec;
   for (const char* f : {"tuning.json", "report.md", "fig_convergence.png"}) fs::remove(dir / f, ec);
+  // work/: where earlier versions ran the evaluations (evaluations now write no folder).
   for (const char* d : {"holdout", "train", "work"}) fs::remove_all(dir / d, ec);
   if (fs::is_directory(dir / "controllers", ec)) {
     for (const auto& e : fs::directory_iterator(dir / "controllers", ec))
@@ -403,7 +404,7 @@ void TuneRun::on_evaluation(const Tracker& t, const TrackedEvaluation& e) {
 }
 
 void TuneRun::search() {
-  problem_ = std::make_unique<SimulationProblem>(setup_, registry_, seeds_, opt_.threads, (out_ / "work").string());
+  problem_ = std::make_unique<SimulationProblem>(setup_, registry_, seeds_, opt_.threads);
   problem_->preload(recorded_);
   tracker_ = std::make_unique<Tracker>(*problem_);
   tracker_->set_interruptible(true);
@@ -495,8 +496,6 @@ void TuneRun::write_report(double wall) {
   rep_.seeds = seeds_;
   rep_.holdout = holdout_;
   write_file_atomic((out_ / "report.md").string(), report_markdown(rep_));
-  std::error_code ec;
-  fs::remove_all(out_ / "work", ec);
 }
 
 void TuneRun::print_summary() const {

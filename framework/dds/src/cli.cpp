@@ -132,7 +132,8 @@ int run_inproc(const LoadedScene& scene, const Registry& registry, const std::st
   opts.out_dir = out;
   opts.force = a.force;
   opts.threads = cli::default_threads();
-  opts.progress = cli::progress_printer(a.quiet);
+  const auto progress = cli::progress_printer(a.quiet);
+  if (progress) opts.observers.push_back(progress.get());
   const RunResult r = run_scene(scene, registry, opts);
   cli::print_summary(r.metrics, r.out_dir);
   return cli::kOk;
@@ -224,7 +225,8 @@ int run_sim_dds(const LoadedScene& scene, const Registry& registry, const SimOpt
   opts.force = a.force;
   opts.threads = 1;
   opts.transport = transport.get();
-  opts.progress = cli::progress_printer(a.quiet);
+  const auto progress = cli::progress_printer(a.quiet);
+  if (progress) opts.observers.push_back(progress.get());
   const RunResult r = run_scene(scene, registry, opts);
   cli::print_summary(r.metrics, r.out_dir);
   print_transport(r.metrics.transport_json);

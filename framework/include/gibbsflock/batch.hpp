@@ -22,11 +22,12 @@ std::vector<uint64_t> parse_seeds(const std::string& text);
 
 struct BatchJob {
   LoadedScene scene;
-  std::string out_dir;
+  std::string out_dir;  // the run's result folder; empty: none (the metrics only, e.g. tuning)
 };
 
 // Runs every job; results in job order. A job that fails is reported with its
-// folder and the first failure is rethrown after all jobs have finished. On
+// folder (without one: its scene and seed) and the first failure is rethrown
+// after all jobs have finished. On
 // SIGINT/SIGTERM no further job starts, running ones end interrupted, and
 // RunInterrupted is thrown (its step: the number of jobs finished).
 std::vector<RunResult> run_batch(const std::vector<BatchJob>& jobs, const Registry& registry, int parallel, bool force,

@@ -64,8 +64,11 @@ Params validate_section(const ConfigNode& node, const std::vector<ParamSpec>& sp
 PluginEntry validate_plugin(const ConfigNode& node, const std::string& kind, const Registry& registry,
                             const std::string& path);
 
-// Writes validated values back as YAML (defaults filled in).
+// The host's two YAML writers: validated values (defaults filled in, numbers as
+// format_double), and a configuration tree as read (scalars keep their text; maps
+// and sequences of scalars in flow style, like the shipped presets).
 std::string emit_params_yaml(const Params& params);
+std::string emit_config_yaml(const ConfigNode& node);
 // A number written so that it reads back to the same double.
 std::string format_double(double x);
 

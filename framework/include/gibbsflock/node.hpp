@@ -60,6 +60,11 @@ class RobotNode {
   // own robot and for every robot of its group (a neighbour carries its own
   // view as its obstacles, and its view depends on what it heard before).
   Vec3 compute(int64_t step, const HeardStates& heard, ControlReport& report);
+  // compute() in two halves, for a caller that runs the controller itself (RobotNodeCommands):
+  // the observation at `step` from what the robot heard (the same checks and order rules;
+  // valid until the next call), and the robot's controller.
+  Observation observe(int64_t step, const HeardStates& heard);
+  Controller& controller() { return *controller_; }
   // What this node's robot heard through the sensing model so far (zero when exact).
   const SensingStats& sensing_stats() const { return own_stats(); }
 

@@ -13,6 +13,7 @@
 #include "gibbsflock/recorder.hpp"
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/scene.hpp"
+#include "gibbsflock/step.hpp"
 #include "gibbsflock/transport.hpp"
 
 namespace gibbsflock {
@@ -24,11 +25,11 @@ struct RunOptions {
   // Sink: the trajectory in memory (RunResult::trajectory), every output.record_every steps.
   bool keep_trajectory = false;
   int threads = 1;
-  // Where the commands come from (not owned); nullptr: in-process controllers (`run`).
+  // Where the commands come from (not owned); nullptr: from this process, as `commands` says.
   CommandTransport* transport = nullptr;
-  // Called every step with (step, total); for progress display.
-  std::function<void(int64_t, int64_t)> progress;
-  // More step observers (not owned), called after the built-in ones.
+  // Without a transport: the in-process controllers (`run`) or one RobotNode per robot (`run --commands nodes`).
+  CommandSourceKind commands = CommandSourceKind::kInProcess;
+  // More step observers (not owned; e.g. a progress display), called after the built-in ones, in this order.
   std::vector<StepObserver*> observers;
 };
 

@@ -23,13 +23,16 @@ class MetricsAccumulator;
 struct SimulationOptions {
   int threads = 1;
   // Where the commands come from (not owned; it must outlive the simulation).
-  // nullptr: in-process, one controller object per robot.
+  // nullptr: from this process, as `commands` says.
   CommandTransport* transport = nullptr;
+  // Without a transport: one controller object per robot, or one RobotNode per robot.
+  CommandSourceKind commands = CommandSourceKind::kInProcess;
 };
 
 class Simulation {
  public:
-  // Builds the scene, the stages and (in-process) one controller per robot.
+  // Builds the scene, the stages and the command source (in-process: one controller per robot).
+  // A transport with CommandSourceKind::kNodes is refused (std::invalid_argument).
   Simulation(const LoadedScene& scene, const Registry& registry, int threads);
   Simulation(const LoadedScene& scene, const Registry& registry, const SimulationOptions& options);
   ~Simulation();
@@ -75,8 +78,9 @@ class Simulation {
   Observation observation(int i);
   // Computes robot i's control from the last perception without changing the
   // state, as a robot alone would: no work shared with the group (benchmarks;
-  // step() does the real thing for every robot). In-process only.
-  Vec3 compute_control(int i, ControlReport& report);
+  // step() does the real thing for every robot). CommandSource::compute_one:
+  // throws RunError under a transport.
+  Vec3 compute_control(int i, ControlReport& report) { return commands_->compute_one(*this, i, report); }
 
   // Runs perception on the current state (step() does this itself).
   void sense() { perceive(); }

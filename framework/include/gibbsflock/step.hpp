@@ -1,9 +1,10 @@
 // The seams of one simulation step (simulator.hpp runs them in order):
 //   world -> perception -> sensing model -> command source -> plant -> step observers.
 // A command source decides where the step's commands come from (the
-// in-process controllers, a transport to other processes); a step observer
-// reads each finished step (metrics, recorder, progress, time budget). Neither
-// knows a potential, sampler, obstacle shape or control law.
+// in-process controllers, one robot's node per robot, a transport to other
+// processes); a step observer reads each finished step (metrics, recorder,
+// progress, time budget). Neither knows a potential, sampler, obstacle shape
+// or control law.
 #pragma once
 #include <span>
 #include <string>
@@ -35,6 +36,11 @@ struct CommandBatch {
   std::span<std::string> errors;       // non-empty: robot i's controller failed ("threw: ...")
 };
 
+// Where a simulation without a transport gets its commands (command_sources.hpp):
+// one controller object per robot, or one RobotNode per robot (node.hpp: what
+// each robot's process computes, fed the true states in this process).
+enum class CommandSourceKind { kInProcess, kNodes };
+
 class CommandSource {
  public:
   virtual ~CommandSource();
@@ -45,6 +51,11 @@ class CommandSource {
   virtual void commands(Simulation& sim, const CommandBatch& out) = 0;
   // Once, after the last step, whether the run completed or failed.
   virtual void stop(const Simulation& sim) { (void)sim; }
+  // Robot i's command from the last perception as the robot alone computes it
+  // (no work shared with its group), leaving the simulation's state as it is:
+  // Simulation::compute_control, for benchmarks. Throws RunError where the
+  // source cannot (the default: a transport's commands come from elsewhere).
+  virtual Vec3 compute_one(Simulation& sim, int i, ControlReport& report);
 };
 
 // A finished step k: the state at t = k dt (`before`) and its perception, the

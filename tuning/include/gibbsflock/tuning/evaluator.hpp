@@ -1,6 +1,7 @@
 // The simulation side of tuning: a point of the unit cube becomes `--set`
 // overrides of the scene, one run per seed (the same seeds for every point:
-// common random numbers), all runs of a batch in parallel through run_batch.
+// common random numbers), all runs of a batch in parallel through run_batch,
+// with no result folder (an evaluation keeps the metrics only).
 #pragma once
 #include <chrono>
 #include <map>
@@ -33,8 +34,7 @@ struct EvaluationSetup {
 
 class SimulationProblem : public Problem {
  public:
-  SimulationProblem(const EvaluationSetup& setup, Registry& registry, std::vector<uint64_t> seeds, int threads,
-                    std::string work_dir);
+  SimulationProblem(const EvaluationSetup& setup, Registry& registry, std::vector<uint64_t> seeds, int threads);
   int dimension() const override { return static_cast<int>(setup_.space.size()); }
   int residual_blocks() const override { return static_cast<int>(seeds_.size()); }
   int residuals_per_block() const override { return static_cast<int>(residual_count(setup_.objective)); }
@@ -57,13 +57,12 @@ class SimulationProblem : public Problem {
   const std::vector<uint64_t>& seeds() const { return seeds_; }
 
  private:
-  SceneOptions options_for(const std::vector<Override>& extra, uint64_t seed, bool lean) const;
+  SceneOptions options_for(const std::vector<Override>& extra, uint64_t seed) const;
 
   EvaluationSetup setup_;
   Registry& registry_;
   std::vector<uint64_t> seeds_;
   int threads_;
-  std::string work_dir_;
   std::map<std::vector<uint64_t>, PointDetail> details_;
   int simulated_points_ = 0;
   int recorded_hits_ = 0;

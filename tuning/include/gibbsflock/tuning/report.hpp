@@ -35,9 +35,6 @@ std::string report_markdown(const ReportInput& in);
 // Seeds as text: 1-4,7,9-10.
 std::string seeds_compact(const std::vector<uint64_t>& seeds);
 
-// A configuration node as YAML (maps of scalars in flow style, like the shipped presets).
-std::string emit_config_yaml(const ConfigNode& node);
-
 // Mean and sample standard deviation of one metric over runs (NaNs skipped; count of finite values).
 struct MeanStd {
   double mean = 0, std = 0;

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <exception>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "gibbsflock/cli/fwd.hpp"
 #include "gibbsflock/metrics.hpp"
 #include "gibbsflock/scene.hpp"
+#include "gibbsflock/step.hpp"
 
 namespace gibbsflock::cli {
 
@@ -43,8 +45,9 @@ std::string fmt(const nlohmann::json& v, int prec = 4);
 std::string fixed(double v, int prec = 4);
 void print_summary(const RunMetrics& metrics, const std::string& out);
 
-// Progress of one run (a bar on a terminal, a line every 10 % otherwise), and of a batch.
-std::function<void(int64_t, int64_t)> progress_printer(bool quiet);
+// Progress of one run on stderr, a step observer (a bar on a terminal, a line every 10 %
+// otherwise; add it last to RunOptions::observers), nullptr when quiet; and of a batch.
+std::unique_ptr<StepObserver> progress_printer(bool quiet);
 std::function<void(size_t, size_t)> batch_progress(bool quiet);
 
 // "a,,b" -> {a, b}
