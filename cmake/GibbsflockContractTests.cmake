@@ -2,7 +2,7 @@
 #
 # Adds a test (ctest) that runs the plugin contract kit, gibbsflock_contract_tests,
 # on every plugin whose library lies in one of PLUGIN_DIRS: energies, samplers,
-# obstacle sources and controllers against their kind's contracts, every plugin's
+# obstacle sources, controllers and sensing models against their kind's contracts, every plugin's
 # parameters through the effective config.yaml. EXAMPLES are YAML files of
 # example entries (type -> list of entries) for plugins whose declared defaults
 # cannot be built. ARGS go to the executable (--trials N, --seed N,

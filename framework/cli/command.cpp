@@ -40,7 +40,8 @@ Command absent(const std::string& name, int order, const std::string& help, cons
                    cmd.allow_extras();
                    cmd.prefix_command();
                    return [name, message](Context&) -> int { throw ConfigError(SourceLoc{name, 0, 0}, "", message); };
-                 }};
+                 },
+                 true};
 }
 
 }  // namespace

@@ -41,10 +41,15 @@ int main(int argc, char** argv) {
   cli::register_host_commands(commands);
   cli::register_library_commands(commands);
   cli::add_absent_commands(commands);
-  std::vector<std::pair<CLI::App*, cli::Action>> actions;
+  struct Parsed {
+    CLI::App* sub;
+    cli::Action action;
+    bool ends_on_signal;
+  };
+  std::vector<Parsed> actions;
   for (const cli::Command* c : commands.sorted()) {
     CLI::App* sub = app.add_subcommand(c->name, c->help);
-    actions.emplace_back(sub, c->add(*sub));
+    actions.push_back({sub, c->add(*sub), c->ends_on_signal});
   }
 
   try {
@@ -64,14 +69,13 @@ int main(int argc, char** argv) {
   }
 
   cli::Context ctx{registry, plugin_paths, argc, argv, commands};
-  // A run ends honestly on SIGINT/SIGTERM. Not `node` (it polls no flag: the launcher's SIGTERM
-  // must end it) nor `launch` (it forwards the signal to its children itself).
-  for (const auto& [sub, action] : actions)
-    if (sub->parsed() && sub->get_name() != "node" && sub->get_name() != "launch") install_interrupt_handlers();
+  // A run ends honestly on SIGINT/SIGTERM, unless its command says otherwise (cli::Command).
+  for (const Parsed& p : actions)
+    if (p.sub->parsed() && p.ends_on_signal) install_interrupt_handlers();
   return cli::run_guarded([&] {
     for (const auto& [lib, why] : registry.load_failures()) std::cerr << "warning: " << why << "\n";
-    for (const auto& [sub, action] : actions)
-      if (sub->parsed()) return action(ctx);
+    for (const Parsed& p : actions)
+      if (p.sub->parsed()) return p.action(ctx);
     return static_cast<int>(cli::kOk);
   });
 }

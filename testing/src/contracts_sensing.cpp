@@ -3,6 +3,7 @@
 // allocation once the buffers are sized.
 #include <algorithm>
 #include <bit>
+#include <functional>
 #include <tuple>
 
 #include "contract_support.hpp"
@@ -132,28 +133,38 @@ bool same_view(const View& a, const View& b) {
 
 constexpr int kPerGroup = 4;
 
-// Runs `steps` steps of the world through the model: fn(step, observer, view, truth-ids) after each view.
-template <class Fn>
-void drive(SensingModel& m, const ContractOptions& o, int steps, bool reverse_observers, Fn&& fn) {
+// How drive() steps the world: the world's seed offset, steps, the observers'
+// order, and what wraps each view() call (nothing, or an allocation count).
+struct Drive {
+  uint64_t seed_offset = 20;
+  int steps = 10;
+  bool reverse_observers = false;
+};
+inline void plain_call(int64_t, const std::function<void()>& view) { view(); }
+
+// Runs the world through the model: around(step, view) makes each view() call,
+// then fn(step, observer, view, true neighbours, true others).
+template <class Fn, class Around = decltype(&plain_call)>
+void drive(SensingModel& m, const ContractOptions& o, const Drive& d, Fn&& fn, Around around = &plain_call) {
   const double dt = default_scene().dt;
-  SensingWorld w(o.seed + 20, kPerGroup, o.limits);
+  SensingWorld w(o.seed + d.seed_offset, kPerGroup, o.limits);
   m.start(w.start());
   std::vector<int> nb, others;
   std::vector<BetaPoint> truth_obstacles;
   View v;
   v.neighbours.reserve(static_cast<size_t>(w.robots()));
   v.obstacles.reserve(static_cast<size_t>(w.robots()) + 4);
-  for (int64_t step = 0; step < steps; ++step) {
+  for (int64_t step = 0; step < d.steps; ++step) {
     w.advance(step, dt);
     const SensingInput in = w.input(dt);
     m.record(in);
     for (int k = 0; k < w.robots(); ++k) {
-      const int i = reverse_observers ? w.robots() - 1 - k : k;
+      const int i = d.reverse_observers ? w.robots() - 1 - k : k;
       w.truth(i, nb, others, truth_obstacles);
       v.neighbours.clear();
       v.obstacles.clear();
       v.stats = SensingStats{};
-      m.view(in, SensingTruth{i, nb, others, truth_obstacles}, v.neighbours, v.obstacles, v.stats);
+      around(step, [&] { m.view(in, SensingTruth{i, nb, others, truth_obstacles}, v.neighbours, v.obstacles, v.stats); });
       fn(step, i, v, nb, others);
     }
   }
@@ -172,7 +183,7 @@ Findings sensing_within_truth(SensingModel& m, const ContractOptions& o) {
   if (skip_exact(f, m)) return f;
   const int steps = std::max(10, o.trials);
   guarded(f, "the views", [&] {
-    drive(m, o, steps, false, [&](int64_t step, int i, const View& v, const std::vector<int>& nb,
+    drive(m, o, Drive{20, steps, false}, [&](int64_t step, int i, const View& v, const std::vector<int>& nb,
                                   const std::vector<int>& others) {
       const std::string at = "view(step " + std::to_string(step) + ", observer " + std::to_string(i) + ")";
       for (const Agent& a : v.neighbours) {
@@ -213,14 +224,14 @@ Findings sensing_order_independent(SensingModel& a, SensingModel& b, const Contr
   const int steps = std::max(10, o.trials);
   std::vector<View> forward;
   guarded(f, "the views in robot order", [&] {
-    drive(a, o, steps, false, [&](int64_t, int, const View& v, const std::vector<int>&, const std::vector<int>&) {
+    drive(a, o, Drive{20, steps, false}, [&](int64_t, int, const View& v, const std::vector<int>&, const std::vector<int>&) {
       forward.push_back(v);
     });
   });
   size_t k = 0;
   const int n = 2 * kPerGroup;
   guarded(f, "the views in reverse order", [&] {
-    drive(b, o, steps, true, [&](int64_t step, int i, const View& v, const std::vector<int>&, const std::vector<int>&) {
+    drive(b, o, Drive{20, steps, true}, [&](int64_t step, int i, const View& v, const std::vector<int>&, const std::vector<int>&) {
       const size_t same = static_cast<size_t>(step) * static_cast<size_t>(n) + static_cast<size_t>(i);
       ++k;
       if (same >= forward.size()) return;
@@ -244,30 +255,15 @@ Findings sensing_no_allocation(SensingModel& m, const ContractOptions& o) {
   const int warm = std::max(10, o.trials / 2);
   long allocations = 0;
   int64_t first = -1;
-  guarded(f, "the views", [&] {
-    const double dt = default_scene().dt;
-    SensingWorld w(o.seed + 21, kPerGroup, o.limits);
-    m.start(w.start());
-    std::vector<int> nb, others;
-    std::vector<BetaPoint> truth;
-    View v;
-    v.neighbours.reserve(static_cast<size_t>(w.robots()));
-    v.obstacles.reserve(static_cast<size_t>(w.robots()) + 4);
-    for (int64_t step = 0; step < 2 * warm; ++step) {
-      w.advance(step, dt);
-      const SensingInput in = w.input(dt);
-      m.record(in);
-      for (int i = 0; i < w.robots(); ++i) {
-        w.truth(i, nb, others, truth);
-        v.neighbours.clear();
-        v.obstacles.clear();
-        const AllocationScope scope;
-        m.view(in, SensingTruth{i, nb, others, truth}, v.neighbours, v.obstacles, v.stats);
-        if (step >= warm && scope.count() > 0 && first < 0) first = step;
-        if (step >= warm) allocations += scope.count();
-      }
-    }
-  });
+  auto counted = [&](int64_t step, const std::function<void()>& view) {
+    const AllocationScope scope;
+    view();
+    if (step < warm || scope.count() == 0) return;
+    allocations += scope.count();
+    if (first < 0) first = step;
+  };
+  auto nothing = [](int64_t, int, const View&, const std::vector<int>&, const std::vector<int>&) {};
+  guarded(f, "the views", [&] { drive(m, o, Drive{21, 2 * warm, false}, nothing, counted); });
   f.expect(allocations == 0, [&] {
     return "view() allocated " + std::to_string(allocations) + " time(s) after a warm-up of " + std::to_string(warm) +
            " steps (first at step " + std::to_string(first) + "), with the output buffers reserved for every robot";

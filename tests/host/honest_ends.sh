@@ -67,7 +67,8 @@ if mount -t tmpfs -o size=2500k tmpfs "$WORK/small" 2>/dev/null; then
   out="$("$GF" run "$DOORS" --out "$d" 2>&1)"; rc=$?
   check "disk full: exit 5 (got $rc)" [ "$rc" = 5 ]
   check "disk full: the message names the file" grep -q "error writing .*\.csv" <<<"$out"
-  check "disk full: status failed naming the file" grep -q '"status": "failed"' "$d/status.json"
+  check "disk full: status failed" grep -q '"status": "failed"' "$d/status.json"
+  check "disk full: status names the file" grep -q '"error": ".*\.csv' "$d/status.json"
   check "disk full: FAILED" [ -e "$d/FAILED" ]
   check "disk full: no metrics.json, no trajectory.csv" [ ! -e "$d/metrics.json" -a ! -e "$d/trajectory.csv" ]
   check "disk full: no temporary file left" bash -c "! ls '$d'/*.tmp 2>/dev/null | grep -q ."

@@ -250,13 +250,15 @@ cli::Command sim_command(bool is_launch) {
       is_launch ? "the simulator and one node per robot on this machine (--transport dds); writes the same result folder as run"
                 : "the physics, clock and recorder of a distributed run; the commands come from one node per robot "
                   "(--transport dds)";
-  return cli::options_command<SimArgs>(is_launch ? "launch" : "sim", help,
-                                       is_launch ? cli::kOrderLaunch : cli::kOrderSim,
-                                       [is_launch](CLI::App& cmd, SimArgs& a) {
-                                         a.is_launch = is_launch;
-                                         add_sim_options(cmd, a);
-                                       },
-                                       run_sim);
+  cli::Command c = cli::options_command<SimArgs>(is_launch ? "launch" : "sim", help,
+                                                is_launch ? cli::kOrderLaunch : cli::kOrderSim,
+                                                [is_launch](CLI::App& cmd, SimArgs& a) {
+                                                  a.is_launch = is_launch;
+                                                  add_sim_options(cmd, a);
+                                                },
+                                                run_sim);
+  c.ends_on_signal = !is_launch;  // launch forwards SIGINT/SIGTERM to its children itself
+  return c;
 }
 
 // ---- node ----
@@ -296,11 +298,13 @@ int run_node_command(const CLI::App& cmd, const NodeArgs& a, cli::Context& ctx) 
 }
 
 cli::Command node_command() {
-  return cli::options_command<NodeArgs>(
+  cli::Command c = cli::options_command<NodeArgs>(
       "node",
       "one robot's controller in its own process: hears every robot's state over DDS, perceives from it, "
       "publishes its command",
       cli::kOrderNode, add_node_options, run_node_command);
+  c.ends_on_signal = false;  // it polls no flag: the launcher's SIGTERM must end it
+  return c;
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ struct Perception {
   std::vector<BetaPoint> moving;                  // every moving obstacle at t
 };
 
-// One robot's commands of a step, written by a command source.
+// Every robot's commands of a step (index = robot), written by a command source.
 struct CommandBatch {
   std::span<Vec3> u;                   // commanded acceleration (the plant saturates it)
   std::span<ControlReport> reports;    // what each controller reported (zero if unknown)

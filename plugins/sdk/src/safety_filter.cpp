@@ -101,17 +101,24 @@ void SafetyFilter::select_threats(const Observation& obs, const Steps& st, Scrat
   const double slack = margin_ + 1e-9;
   s.threat_robots.clear();
   s.threat_obstacles.clear();
+  s.aged = false;
   for (size_t j = 1; j < obs.clique.size(); ++j) {
     const Agent& o = obs.clique[j];
     const double safe = 2.0 * lim.radius + drift(o.age, reach, lim);
-    if ((self.state.p - o.state.p).norm() - own - reach * o.state.v.norm() - safe < slack)
+    if ((self.state.p - o.state.p).norm() - own - reach * o.state.v.norm() - safe < slack) {
       s.threat_robots.push_back(static_cast<int>(j));
+      s.aged = s.aged || drift(o.age, reach, lim) > 0.0;
+    }
   }
   for (size_t k = 0; k < self.obstacles.size(); ++k) {
     const BetaPoint& b = self.obstacles[k];
-    const double safe = b.dynamic ? lim.radius + b.radius + drift(b.age, reach, lim) : lim.radius;
+    const double widen = b.dynamic ? drift(b.age, reach, lim) : 0.0;
+    const double safe = b.dynamic ? lim.radius + b.radius + widen : lim.radius;
     const double moves = b.dynamic ? reach * b.v.norm() : 0.0;
-    if ((self.state.p - b.p).norm() - own - moves - safe < slack) s.threat_obstacles.push_back(static_cast<int>(k));
+    if ((self.state.p - b.p).norm() - own - moves - safe < slack) {
+      s.threat_obstacles.push_back(static_cast<int>(k));
+      s.aged = s.aged || widen > 0.0;
+    }
   }
 }
 
@@ -123,9 +130,16 @@ void SafetyFilter::score(const Observation& obs, const Plant& plant, const Steps
 // The least distance beyond the safety distance along robot i's path with u
 // held for the filter horizon, against constant-velocity predictions of the
 // threatening neighbours (2 r_c) and dynamic obstacles (r_c + r_beta) and the
-// static beta-points (r_c).
+// static beta-points (r_c). Without heard ages (exact sensing) the path is
+// scored without the age terms: the same numbers, fewer instructions.
 double SafetyFilter::clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u,
                                const Scratch& s) const {
+  return s.aged ? path_clearance<true>(obs, plant, st, u, s) : path_clearance<false>(obs, plant, st, u, s);
+}
+
+template <bool kAged>
+double SafetyFilter::path_clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u,
+                                    const Scratch& s) const {
   const Agent& self = obs.clique[0];
   const Limits& lim = obs.limits;
   RobotState x = self.state;
@@ -136,12 +150,15 @@ double SafetyFilter::clearance(const Observation& obs, const Plant& plant, const
     const double tau = k * st.dt;
     for (int j : s.threat_robots) {
       const Agent& o = obs.clique[static_cast<size_t>(j)];
-      c = std::min(c, (p - (o.state.p + tau * o.state.v)).norm() - 2.0 * lim.radius - drift(o.age, tau, lim));
+      double d = (p - (o.state.p + tau * o.state.v)).norm() - 2.0 * lim.radius;
+      if constexpr (kAged) d -= drift(o.age, tau, lim);
+      c = std::min(c, d);
     }
     for (int kb : s.threat_obstacles) {
       const BetaPoint& b = self.obstacles[static_cast<size_t>(kb)];
       const Vec3 q = b.dynamic ? Vec3(b.p + tau * b.v) : b.p;
-      const double safe = b.dynamic ? lim.radius + b.radius + drift(b.age, tau, lim) : lim.radius;
+      double safe = b.dynamic ? lim.radius + b.radius : lim.radius;
+      if constexpr (kAged) safe += b.dynamic ? drift(b.age, tau, lim) : 0.0;
       c = std::min(c, (p - q).norm() - safe);
     }
   }

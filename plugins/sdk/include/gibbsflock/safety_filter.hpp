@@ -26,6 +26,7 @@ class GIBBSFLOCK_SDK_LOCAL SafetyFilter {
   struct Scratch {
     std::vector<double> clearance;  // of each candidate examined
     std::vector<int> threat_robots, threat_obstacles;  // indices the filter checks
+    bool aged = false;  // some threat was heard with an age (its distance is widened)
     // For up to `capacity` candidates (+ the braking one), `members` clique
     // members and `obstacle_points` perceived obstacles; only ever grows.
     void reserve(int capacity, size_t members, size_t obstacle_points);
@@ -62,6 +63,9 @@ class GIBBSFLOCK_SDK_LOCAL SafetyFilter {
   void score(const Observation& obs, const Plant& plant, const Steps& st, const Eigen::Matrix3Xd& u, int from, int n,
              Scratch& s) const;
   double clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u, const Scratch& s) const;
+  template <bool kAged>
+  double path_clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u,
+                        const Scratch& s) const;
   int keep_passing(Eigen::Matrix3Xd& u, int n, const Scratch& s) const;
   double drift(double age, double tau, const Limits& lim) const;
 

@@ -44,6 +44,9 @@ struct Command {
   int order = 0;     // place in gibbsflock --help (ascending; see the orders in command.cpp)
   // Declares the options on the subcommand and returns the action that reads them.
   std::function<Action(CLI::App& cmd)> add;
+  // A run ends honestly on SIGINT/SIGTERM (interrupt.hpp); false for a command that must die on
+  // the signal (a robot's node) or handles it itself (a launcher forwarding it to its children).
+  bool ends_on_signal = true;
 };
 
 // The usual command: `declare(cmd, args)` puts its options on the subcommand, filling one Args that
@@ -59,7 +62,8 @@ Command options_command(std::string name, std::string help, int order, Declare d
                      else
                        return run(*args, ctx);
                    };
-                 }};
+                 },
+                 true};
 }
 
 // `compare --tuned DIR,...`: what a tuned folder adds to a comparison (tuning/ provides it).
