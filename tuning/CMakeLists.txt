@@ -17,8 +17,9 @@ add_library(gibbsflock_tuning STATIC
 target_include_directories(gibbsflock_tuning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Ceres::ceres is the static libceres.a; that is fine here because it only ends up
 # in executables (gibbsflock, the tests), never in a shared library.
-target_link_libraries(gibbsflock_tuning PUBLIC gibbsflock PRIVATE NLopt::nlopt Ceres::ceres
-  nlohmann_json::nlohmann_json Threads::Threads)
+# nlohmann_json is public: objective.hpp returns the objective as a json.
+target_link_libraries(gibbsflock_tuning PUBLIC gibbsflock nlohmann_json::nlohmann_json PRIVATE NLopt::nlopt
+  Ceres::ceres Threads::Threads)
 target_compile_definitions(gibbsflock_tuning PRIVATE
   GIBBSFLOCK_TUNING_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   GIBBSFLOCK_TUNING_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gibbsflock/tuning")

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "gibbsflock/run.hpp"
 #include "gibbsflock/scene.hpp"
@@ -215,6 +216,38 @@ terms:
   EXPECT_GT(r[4], 0.0);            // margin_dynamic 0 < 0.05
   m["r_dev"] = 0.1;                // better than good: no residual (one-sided)
   EXPECT_EQ(residuals(o, m)[0], 0.0);
+}
+
+TEST(TuningObjective, ReadIntoItsFieldsAndRecordedWithDefaultsAndEachTermsOwnScale) {
+  const Objective o = parse_objective_text(R"(
+aggregate: worst
+terms:
+  - {metric: r_dev, good: 0.2, bad: 0.6}
+  - {metric: steady_nn_distance, sense: target, target: 0.42, tolerance: 0.1, weight: 2}
+safety: {margin: 0.1}
+ceres: {loss: cauchy}
+)", "o");
+  EXPECT_EQ(o.mode, Objective::Mode::Product);
+  EXPECT_EQ(o.aggregate, Objective::Aggregate::Worst);
+  EXPECT_EQ(o.safety_margin, 0.1);
+  EXPECT_EQ(o.severity_weight, 10.0);
+  EXPECT_EQ(o.loss, "cauchy");
+  ASSERT_EQ(o.terms.size(), 2u);
+  EXPECT_EQ(o.terms[0].sense, Sense::Minimize);
+  EXPECT_EQ(o.terms[0].bad, 0.6);
+  EXPECT_EQ(o.terms[1].sense, Sense::Target);
+  EXPECT_EQ(o.terms[1].tolerance, 0.1);
+  EXPECT_EQ(o.terms[1].weight, 2.0);
+  EXPECT_EQ(o.terms[1].good, 0.0);  // unused by a target term: the member's default
+  EXPECT_EQ(o.terms[1].loc.line, 5);
+  // tuning.json's record (a resume compares it): every default, and only the scale pair of each sense.
+  const nlohmann::json expected = nlohmann::json::parse(R"({
+    "mode": "product", "aggregate": "worst", "floor": 0.0,
+    "terms": [{"metric": "r_dev", "sense": "minimize", "good": 0.2, "bad": 0.6, "weight": 1.0},
+              {"metric": "steady_nn_distance", "sense": "target", "target": 0.42, "tolerance": 0.1, "weight": 2.0}],
+    "safety": {"severity_weight": 10.0, "margin": 0.1, "weight": 10.0},
+    "ceres": {"loss": "cauchy", "loss_scale": 1.0}})");
+  EXPECT_EQ(objective_json(o), expected) << objective_json(o).dump();
 }
 
 TEST(TuningObjective, MetricsOfARealRun) {

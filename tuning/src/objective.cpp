@@ -4,8 +4,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
+#include "gibbsflock/bind.hpp"
 #include "gibbsflock/config.hpp"
 #include "gibbsflock/registry.hpp"
 
@@ -138,90 +140,126 @@ std::vector<std::string> metric_names() {
   return names;
 }
 
-// The objective file's format, validated by the host like a scene section (unknown keys,
-// types, choices and bounds: file, line, YAML path and the expected form).
-const std::vector<ParamSpec>& objective_schema() {
+// The fields that scale a term's badness: good/bad (minimize, maximize) or target/tolerance
+// (target). Each pair is given with its sense and refused with the other (check_term), so
+// their defaults only fill the members and are not recorded (objective_json).
+const ParamBindings<Term>& scale_bindings() {
   constexpr double inf = std::numeric_limits<double>::infinity();
-  const Objective d;
-  static const std::vector<ParamSpec> s = {
-      ParamSpec::choice("mode", "product", {"product", "sum"}, "product of [0,1] factors, or a weighted sum"),
-      ParamSpec::choice("aggregate", "mean", {"mean", "worst"}, "over the seeds"),
-      ParamSpec::real("floor", d.floor, "", 0.0, 1.0, "product: the smallest value of a factor").open_upper(),
-      ParamSpec::records(
-          "terms",
-          {ParamSpec::choice("metric", "", metric_names(), "the run metric").make_required(),
-           ParamSpec::choice("sense", "minimize", {"minimize", "maximize", "target"}, "what is good"),
-           ParamSpec::real("good", 0.0, "", -inf, inf, "minimize / maximize: badness 0 here"),
-           ParamSpec::real("bad", 1.0, "", -inf, inf, "minimize / maximize: badness 1 here"),
-           ParamSpec::real("target", 0.0, "", -inf, inf, "target: the wanted value"),
-           ParamSpec::real("tolerance", 1.0, "", 0.0, inf, "target: badness 1 this far from it").open_lower(),
-           ParamSpec::real("weight", 1.0, "", 0.0, inf, "product: exponent; sum and ceres: weight")},
-          "the scored metrics, {metric, sense, good, bad} or {metric, sense: target, target, tolerance}")
-          .make_required(),
-      ParamSpec::section("safety",
-                         {ParamSpec::real("severity_weight", d.severity_weight, "", 0.0, inf, "ranks colliding candidates"),
-                          ParamSpec::real("margin", d.safety_margin, "m", 0.0, inf, "ceres: clearance beyond each rule"),
-                          ParamSpec::real("weight", d.safety_weight, "", 0.0, inf, "ceres: weight of the safety residuals")},
-                         "the safety rules' weight"),
-      ParamSpec::section("ceres",
-                         {ParamSpec::choice("loss", d.loss, {"huber", "cauchy", "none"}, "robust loss per seed"),
-                          ParamSpec::positive("loss_scale", d.loss_scale, "", "scale of the robust loss")},
-                         "the least-squares backend"),
+  static const ParamBindings<Term> b{
+      {ParamSpec::real("good", 0.0, "", -inf, inf, "minimize / maximize: badness 0 here"), &Term::good},
+      {ParamSpec::real("bad", 1.0, "", -inf, inf, "minimize / maximize: badness 1 here"), &Term::bad},
+      {ParamSpec::real("target", 0.0, "", -inf, inf, "target: the wanted value"), &Term::target},
+      {ParamSpec::real("tolerance", 1.0, "", 0.0, inf, "target: badness 1 this far from it").open_lower(),
+       &Term::tolerance},
   };
-  return s;
+  return b;
 }
 
-// The cross-field rules of one validated term.
-Term read_term(const Params& t) {
-  Term term;
-  term.loc = t.loc;
-  term.metric = t.get_string("metric");
-  const std::string sense = t.get_string("sense");
-  term.sense = sense == "maximize" ? Sense::Maximize : sense == "target" ? Sense::Target : Sense::Minimize;
-  term.weight = t.get_double("weight");
+// A term's fields (one record of `terms`).
+const ParamBindings<Term>& term_bindings() {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  static const ParamBindings<Term> b{
+      {ParamSpec::choice("metric", "", metric_names(), "the run metric").make_required(), &Term::metric},
+      {ParamSpec::choice("sense", "minimize", {"minimize", "maximize", "target"}, "what is good"),
+       [](Term& t, const std::string& sense) {
+         t.sense = sense == "maximize" ? Sense::Maximize : sense == "target" ? Sense::Target : Sense::Minimize;
+       }},
+      Binding<Term>(scale_bindings().specs(),
+                    [](const Params& p, Term& t, const BuildContext*) { scale_bindings().apply(p, t); }),
+      {ParamSpec::real("weight", 1.0, "", 0.0, inf, "product: exponent; sum and ceres: weight"), &Term::weight},
+  };
+  return b;
+}
+
+// The cross-field rules of one term read from its validated record t.
+void check_term(const Term& term, const Params& t) {
   auto given = [&](const char* k) { return !t.at(k).defaulted; };
-  const std::string p = t.path + ".";
+  const std::string& sense = t.get_string("sense");
   if (term.sense == Sense::Target) {
-    term.target = t.get_double("target");
-    term.tolerance = t.get_double("tolerance");
     if (!given("target") || !given("tolerance"))
       throw ConfigError(t.loc, t.path, "sense: target needs `target:` and `tolerance:`");
     if (given("good") || given("bad"))
       throw ConfigError(t.loc, t.path, "sense: target takes `target:` and `tolerance:`, not good/bad");
-    return term;
+    return;
   }
-  term.good = t.get_double("good");
-  term.bad = t.get_double("bad");
   if (!given("good") || !given("bad")) throw ConfigError(t.loc, t.path, "sense: " + sense + " needs `good:` and `bad:`");
   if (given("target") || given("tolerance"))
     throw ConfigError(t.loc, t.path, "`target:`/`tolerance:` belong to sense: target");
   const std::string values = " (good " + format_double(term.good) + ", bad " + format_double(term.bad) + ")";
   if (term.sense == Sense::Minimize && !(term.good < term.bad))
-    throw ConfigError(t.at("bad").loc, p + "bad", "sense: minimize needs good < bad" + values);
+    throw ConfigError(t.at("bad").loc, t.path + ".bad", "sense: minimize needs good < bad" + values);
   if (term.sense == Sense::Maximize && !(term.good > term.bad))
-    throw ConfigError(t.at("bad").loc, p + "bad", "sense: maximize needs good > bad" + values);
-  return term;
+    throw ConfigError(t.at("bad").loc, t.path + ".bad", "sense: maximize needs good > bad" + values);
+}
+
+void read_terms(Objective& o, const Value& terms) {
+  if (terms.records.empty())
+    throw ConfigError(terms.loc, "terms", "an objective needs `terms:`, a non-empty list of {metric, sense, ...}");
+  for (const Params& t : terms.records) {
+    Term term = term_bindings().read(t);
+    term.loc = t.loc;
+    check_term(term, t);
+    o.terms.push_back(std::move(term));
+  }
+}
+
+const ParamBindings<Objective>& safety_bindings() {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const Objective d;
+  static const ParamBindings<Objective> b{
+      {ParamSpec::real("severity_weight", d.severity_weight, "", 0.0, inf, "ranks colliding candidates"),
+       &Objective::severity_weight},
+      {ParamSpec::real("margin", d.safety_margin, "m", 0.0, inf, "ceres: clearance beyond each rule"),
+       &Objective::safety_margin},
+      {ParamSpec::real("weight", d.safety_weight, "", 0.0, inf, "ceres: weight of the safety residuals"),
+       &Objective::safety_weight},
+  };
+  return b;
+}
+
+const ParamBindings<Objective>& ceres_bindings() {
+  const Objective d;
+  static const ParamBindings<Objective> b{
+      {ParamSpec::choice("loss", d.loss, {"huber", "cauchy", "none"}, "robust loss per seed"), &Objective::loss},
+      {ParamSpec::positive("loss_scale", d.loss_scale, "", "scale of the robust loss"), &Objective::loss_scale},
+  };
+  return b;
+}
+
+// The objective file's format, validated by the host like a scene section (unknown keys,
+// types, choices and bounds: file, line, YAML path and the expected form), and where each
+// value goes.
+const ParamBindings<Objective>& objective_bindings() {
+  const Objective d;
+  static const ParamBindings<Objective> b{
+      {ParamSpec::choice("mode", "product", {"product", "sum"}, "product of [0,1] factors, or a weighted sum"),
+       [](Objective& o, const std::string& mode) {
+         o.mode = mode == "sum" ? Objective::Mode::Sum : Objective::Mode::Product;
+       }},
+      {ParamSpec::choice("aggregate", "mean", {"mean", "worst"}, "over the seeds"),
+       [](Objective& o, const std::string& aggregate) {
+         o.aggregate = aggregate == "worst" ? Objective::Aggregate::Worst : Objective::Aggregate::Mean;
+       }},
+      {ParamSpec::real("floor", d.floor, "", 0.0, 1.0, "product: the smallest value of a factor").open_upper(),
+       &Objective::floor},
+      {ParamSpec::records("terms", term_bindings().specs(),
+                          "the scored metrics, {metric, sense, good, bad} or {metric, sense: target, target, tolerance}")
+           .make_required(),
+       &read_terms},
+      {ParamSpec::section("safety", safety_bindings().specs(), "the safety rules' weight"),
+       [](Objective& o, const Params& safety) { safety_bindings().apply(safety, o); }},
+      {ParamSpec::section("ceres", ceres_bindings().specs(), "the least-squares backend"),
+       [](Objective& o, const Params& ceres) { ceres_bindings().apply(ceres, o); }},
+  };
+  return b;
 }
 
 Objective parse_node(const ConfigNode& root, const std::string& origin) {
   static const Registry no_plugins;
-  const Params p = validate_section(root, objective_schema(), no_plugins, "");
   Objective o;
+  o.values = validate_section(root, objective_bindings().specs(), no_plugins, "");
   o.file = origin;
-  o.mode = p.get_string("mode") == "sum" ? Objective::Mode::Sum : Objective::Mode::Product;
-  o.aggregate = p.get_string("aggregate") == "worst" ? Objective::Aggregate::Worst : Objective::Aggregate::Mean;
-  o.floor = p.get_double("floor");
-  const Params& safety = p.get_section("safety");
-  o.severity_weight = safety.get_double("severity_weight");
-  o.safety_margin = safety.get_double("margin");
-  o.safety_weight = safety.get_double("weight");
-  const Params& ceres = p.get_section("ceres");
-  o.loss = ceres.get_string("loss");
-  o.loss_scale = ceres.get_double("loss_scale");
-  const Value& terms = p.at("terms");
-  if (terms.records.empty())
-    throw ConfigError(terms.loc, "terms", "an objective needs `terms:`, a non-empty list of {metric, sense, ...}");
-  for (const Params& t : terms.records) o.terms.push_back(read_term(t));
+  objective_bindings().apply(o.values, o);
   return o;
 }
 
@@ -317,30 +355,34 @@ std::vector<double> residuals(const Objective& obj, const MetricValues& m) {
   return r;
 }
 
-std::string objective_json(const Objective& obj) {
-  json j;
-  j["mode"] = obj.mode == Objective::Mode::Product ? "product" : "sum";
-  j["aggregate"] = obj.aggregate == Objective::Aggregate::Mean ? "mean" : "worst";
-  j["floor"] = obj.floor;
-  j["safety"] = {{"severity_weight", obj.severity_weight}, {"margin", obj.safety_margin}, {"weight", obj.safety_weight}};
-  j["ceres"] = {{"loss", obj.loss}, {"loss_scale", obj.loss_scale}};
-  json terms = json::array();
-  for (const auto& t : obj.terms) {
-    json e;
-    e["metric"] = t.metric;
-    e["sense"] = t.sense == Sense::Minimize ? "minimize" : t.sense == Sense::Maximize ? "maximize" : "target";
-    if (t.sense == Sense::Target) {
-      e["target"] = t.target;
-      e["tolerance"] = t.tolerance;
-    } else {
-      e["good"] = t.good;
-      e["bad"] = t.bad;
+namespace {
+
+// Validated values as JSON, less the defaulted ones of `unrecorded` (in any section or record).
+json values_json(const Params& p, const std::vector<ParamSpec>& unrecorded) {
+  auto skipped = [&](const std::string& key, const Value& v) {
+    auto named = [&](const ParamSpec& s) { return s.name == key; };
+    return v.defaulted && std::any_of(unrecorded.begin(), unrecorded.end(), named);
+  };
+  json j = json::object();
+  for (const auto& [key, v] : p.items) {
+    if (skipped(key, v)) continue;
+    switch (v.type) {
+      case ParamType::Double: j[key] = v.d; break;
+      case ParamType::String:
+      case ParamType::Choice: j[key] = v.s; break;
+      case ParamType::Section: j[key] = values_json(v.records.at(0), unrecorded); break;
+      case ParamType::Records:
+        j[key] = json::array();
+        for (const Params& r : v.records) j[key].push_back(values_json(r, unrecorded));
+        break;
+      default: throw std::logic_error("objective_json: " + p.path + "." + key + " is a " + to_string(v.type));
     }
-    e["weight"] = t.weight;
-    terms.push_back(e);
   }
-  j["terms"] = terms;
-  return j.dump();
+  return j;
 }
+
+}  // namespace
+
+json objective_json(const Objective& obj) { return values_json(obj.values, scale_bindings().specs()); }
 
 }  // namespace gibbsflock::tuning

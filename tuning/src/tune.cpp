@@ -57,7 +57,7 @@ json metrics_to_json(const MetricValues& m) {
   return j;
 }
 
-MetricValues metrics_from_json(const json& j) {
+MetricValues metric_values_from_json(const json& j) {
   MetricValues m;
   for (const auto& [k, v] : j.items()) m[k] = v.is_number() ? v.get<double>() : NAN;
   return m;
@@ -248,7 +248,7 @@ json TuneRun::settings_json() const {
     space_json.push_back({{"path", d.path}, {"lower", d.lower}, {"upper", d.upper}, {"scale", d.log ? "log" : "linear"},
                           {"default", d.start}, {"unit", d.unit}, {"integer", d.integer}});
   settings["space"] = space_json;
-  settings["objective"] = json::parse(objective_json(objective_));
+  settings["objective"] = objective_json(objective_);
   settings["backend"] = backend_.text;
   settings["seeds"] = seeds_;
   settings["tuner_seed"] = opt_.tuner_seed;
@@ -299,7 +299,7 @@ void TuneRun::load_recorded(const json& old) {
     d.u = e.at("u").get<std::vector<double>>();
     d.error = e.value("error", "");
     if (d.error.empty())
-      for (const auto& s : e.at("seeds")) d.seeds.push_back(metrics_from_json(s.at("metrics")));
+      for (const auto& s : e.at("seeds")) d.seeds.push_back(metric_values_from_json(s.at("metrics")));
     if (d.error.empty()) d.score = score(objective_, d.seeds);
     recorded_.push_back(std::move(d));
   }

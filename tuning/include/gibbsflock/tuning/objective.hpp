@@ -4,6 +4,7 @@
 // a safety rule makes a candidate worse than every collision-free one.
 #pragma once
 #include <map>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,7 @@ struct Objective {
   // Ceres
   std::string loss = "huber";  // huber | cauchy | none
   double loss_scale = 1.0;
+  Params values;  // the file's validated values, which objective_json records
 };
 
 Objective parse_objective_file(const std::string& file);
@@ -75,7 +77,9 @@ Score score(const Objective& obj, const std::vector<MetricValues>& seeds);
 size_t residual_count(const Objective& obj);
 std::vector<double> residuals(const Objective& obj, const MetricValues& m);
 
-// The objective as JSON text (recorded in tuning.json; a resume must match it).
-std::string objective_json(const Objective& obj);
+// The objective as recorded in tuning.json (a resume must match it): its file's values,
+// defaults filled in, a term's good/bad or target/tolerance only for its sense (an
+// Objective not read from a file records {}).
+nlohmann::json objective_json(const Objective& obj);
 
 }  // namespace gibbsflock::tuning
