@@ -104,10 +104,10 @@ void SafetyFilter::select_threats(const Observation& obs, const Steps& st, Scrat
   s.aged = false;
   for (size_t j = 1; j < obs.clique.size(); ++j) {
     const Agent& o = obs.clique[j];
-    const double safe = 2.0 * lim.radius + drift(o.age, reach, lim);
-    if ((self.state.p - o.state.p).norm() - own - reach * o.state.v.norm() - safe < slack) {
+    const double widen = drift(o.age, reach, lim);
+    if ((self.state.p - o.state.p).norm() - own - reach * o.state.v.norm() - (2.0 * lim.radius + widen) < slack) {
       s.threat_robots.push_back(static_cast<int>(j));
-      s.aged = s.aged || drift(o.age, reach, lim) > 0.0;
+      s.aged = s.aged || widen > 0.0;
     }
   }
   for (size_t k = 0; k < self.obstacles.size(); ++k) {
