@@ -19,7 +19,7 @@ const GroupResult* RunMetrics::group(const std::string& name) const {
 MetricsAccumulator::MetricsAccumulator(const SceneRuntime& scene) : scene_(scene) {
   robots_.assign(static_cast<size_t>(scene.robot_count()), RobotSums{});
   groups_.assign(scene.groups().size(), GroupSums{});
-  const double rc = scene.settings().limits.radius;
+  const double rc = scene.settings().info.limits.radius;
   const double thresholds[3] = {2 * rc, rc, 2 * rc};
   for (int r = 0; r < 4; ++r) {
     rules_[r].name = kSafetyRuleNames[static_cast<size_t>(r)];
@@ -85,7 +85,7 @@ void MetricsAccumulator::accumulate_groups(double t, std::span<const RobotState>
 void MetricsAccumulator::accumulate_state(double t, std::span<const RobotState> states, const Perception& truth) {
   accumulate_groups(t, states, truth);
   const SceneSettings& s = scene_.settings();
-  const double rc = s.limits.radius;
+  const double rc = s.info.limits.radius;
   for (size_t i = 0; i < robots_.size(); ++i) {
     RobotSums& m = robots_[i];
     const Vec3& p = states[i].p;
@@ -100,7 +100,8 @@ void MetricsAccumulator::accumulate_state(double t, std::span<const RobotState> 
         dyn_violation = dyn_violation || d <= rc + b.radius;
       }
     const double stat = truth.clearance[i];
-    const bool outside = !((p.array() >= s.arena_min.array()).all() && (p.array() <= s.arena_max.array()).all());
+    const SceneInfo& arena = s.info;
+    const bool outside = !((p.array() >= arena.arena_min.array()).all() && (p.array() <= arena.arena_max.array()).all());
     m.r_inter_min = std::min(m.r_inter_min, inter);
     m.r_dynamic_min = std::min(m.r_dynamic_min, dyn);
     m.r_static_min = std::min(m.r_static_min, stat);
@@ -198,11 +199,7 @@ RunMetrics MetricsAccumulator::result(const Simulation& sim, double wall_seconds
 RunMetrics MetricsAccumulator::result(const RunInfo& info, std::span<const RobotState> final_states,
                                       double wall_seconds) const {
   RunMetrics m;
-  m.scene = info.scene;
-  m.seed = info.seed;
-  m.dt = info.dt;
-  m.steps = info.steps;
-  m.simulated_time = info.simulated_time;
+  static_cast<RunHeader&>(m) = info;
   GroupTotals totals;
   fill_groups(m, final_states, totals);
   bool any_collision = false;

@@ -27,10 +27,10 @@ PerceptionStage::PerceptionStage(const SceneRuntime& scene, bool keep_others)
     truth_.obstacles[i].reserve(shapes + std::min(n - group, 2 * kReservedNeighbours));
     if (keep_others_) truth_.others[i].reserve(std::min<size_t>(n - group, 2 * kReservedNeighbours));
   }
-  cell_ = std::max(s.limits.sensing_radius + scene.largest_moving_radius(), 1e-3);
-  origin_ = s.arena_min;
+  cell_ = std::max(s.info.limits.sensing_radius + scene.largest_moving_radius(), 1e-3);
+  origin_ = s.info.arena_min;
   // The grid covers the arena plus a margin of one cell on each side.
-  const Vec3 extent = s.arena_max - s.arena_min;
+  const Vec3 extent = s.info.arena_max - s.info.arena_min;
   for (int a = 0; a < 3; ++a) cells_[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / cell_)) + 2);
   const int64_t total = static_cast<int64_t>(cells_[0]) * cells_[1] * cells_[2];
   if (total > 50'000'000) throw ConfigError(s.arena_loc, "arena", "arena too large for the neighbour grid");
@@ -94,7 +94,7 @@ void PerceptionStage::perceive(double t, std::span<const RobotState> states, Rob
   sort_into_cells(states);
   PerceptionInput in;
   in.world = &scene_.world();
-  in.limits = scene_.settings().limits;
+  in.limits = scene_.settings().info.limits;
   in.states = states;
   in.group = scene_.robot_group();
   in.moving = std::span<const BetaPoint>(truth_.moving.data(), truth_.moving.size());

@@ -458,7 +458,7 @@ RunMetrics metrics_from_json(const std::string& text, const std::string& origin)
 std::string Simulation::scene_geometry_json() const {
   const SceneSettings& s = scene_->settings();
   json j;
-  j["arena"] = {{"min", vec(s.arena_min)}, {"max", vec(s.arena_max)}};
+  j["arena"] = {{"min", vec(s.info.arena_min)}, {"max", vec(s.info.arena_max)}};
   json shapes = json::array();
   for (const auto& sh : world().shapes()) shapes.push_back(json::parse(sh->describe()));
   j["static"] = shapes;
@@ -480,7 +480,7 @@ std::string Simulation::scene_geometry_json() const {
     group_list.push_back({{"name", g.name}, {"count", g.count}, {"start", vec(g.start)}, {"goal", vec(g.goal)},
                       {"controller", g.controller_type}});
   j["groups"] = group_list;
-  j["robot_radius"] = s.limits.radius;
+  j["robot_radius"] = s.info.limits.radius;
   return j.dump(2) + "\n";
 }
 

@@ -56,16 +56,8 @@ SceneRuntime::SceneRuntime(const LoadedScene& scene, const Registry& registry, i
     : registry_(registry) {
   const Params& s = scene.params;
   read_settings(s);
-  SceneInfo info;
-  info.scene_name = settings_.name;
-  info.scene_dir = scene.dir;
-  info.seed = settings_.seed;
-  info.dt = settings_.dt;
-  info.duration = settings_.duration;
-  info.limits = settings_.limits;
-  info.plant = plant_;
-  info.arena_min = settings_.arena_min;
-  info.arena_max = settings_.arena_max;
+  settings_.info.scene_dir = scene.dir;
+  SceneInfo info = settings_.info;
   // Obstacles first: the world is what planners and start checks need.
   build_obstacles(s, info);
   build_groups(s, info, only_group);
@@ -94,20 +86,21 @@ SceneRuntime::~SceneRuntime() {
 
 void SceneRuntime::read_settings(const Params& s) {
   SceneSettings& o = settings_;
-  o.name = s.get_string("name");
-  o.seed = static_cast<uint64_t>(s.get_int("seed"));
+  SceneInfo& info = o.info;
+  info.scene_name = s.get_string("name");
+  info.seed = static_cast<uint64_t>(s.get_int("seed"));
   const Params& time = s.get_section("time");
-  o.dt = time.get_double("dt");
-  o.duration = time.get_double("duration");
-  o.total_steps = static_cast<int64_t>(std::llround(o.duration / o.dt));
+  info.dt = time.get_double("dt");
+  info.duration = time.get_double("duration");
+  o.total_steps = static_cast<int64_t>(std::llround(info.duration / info.dt));
   o.control_budget = time.get_double("control_budget");
   o.fail_over_budget = time.get_string("over_budget") == "fail";
   const Params& robot = s.get_section("robot");
-  o.limits = Limits{robot.get_double("radius"), robot.get_double("v_max"), robot.get_double("u_max"),
+  info.limits = Limits{robot.get_double("radius"), robot.get_double("v_max"), robot.get_double("u_max"),
                     robot.get_double("sensing_radius")};
   const Params& arena = s.get_section("arena");
-  o.arena_min = arena.get_vec3("min");
-  o.arena_max = arena.get_vec3("max");
+  info.arena_min = arena.get_vec3("min");
+  info.arena_max = arena.get_vec3("max");
   o.arena_loc = arena.loc;
   const Params& success = s.get_section("success");
   o.centroid_tolerance = success.get_double("centroid_tolerance");
@@ -115,8 +108,9 @@ void SceneRuntime::read_settings(const Params& s) {
   o.lattice_margin = success.get_double("lattice_margin");
   o.steady_tolerance = s.get_section("metrics").get_double("steady_velocity_tolerance");
   o.record_every = s.get_section("output").get_int("record_every");
-  plant_ = Plant(o.limits.u_max, o.limits.v_max);
-  max_dynamic_radius_ = o.limits.radius;
+  plant_ = Plant(info.limits.u_max, info.limits.v_max);
+  info.plant = plant_;
+  max_dynamic_radius_ = info.limits.radius;
 }
 
 void SceneRuntime::build_obstacles(const Params& s, SceneInfo& info) {
@@ -131,8 +125,8 @@ void SceneRuntime::build_obstacles(const Params& s, SceneInfo& info) {
     dynamic_offset_.push_back(static_cast<int>(moving_total_));
     moving_total_ += static_cast<size_t>(src.dynamic_count());
   }
-  world_ = std::make_unique<StaticWorld>(std::move(shapes), std::move(openings), settings_.arena_min,
-                                         settings_.arena_max);
+  world_ = std::make_unique<StaticWorld>(std::move(shapes), std::move(openings), settings_.info.arena_min,
+                                         settings_.info.arena_max);
   info.world = world_.get();
   std::vector<BetaPoint> moving;
   moving_obstacles(0.0, moving);
@@ -164,7 +158,7 @@ void SceneRuntime::build_groups(const Params& s, const SceneInfo& info, int only
     const PluginEntry& ce = g.get_plugin("controller");
     controller_entries_.push_back(&ce);
     rt.controller_type = ce.type;
-    start_lattice(g, rt, settings_.seed, gi, start_);
+    start_lattice(g, rt, settings_.info.seed, gi, start_);
     group_of_.insert(group_of_.end(), static_cast<size_t>(rt.count), gi);
     groups_.push_back(std::move(rt));
     ++gi;
@@ -174,7 +168,7 @@ void SceneRuntime::build_groups(const Params& s, const SceneInfo& info, int only
 // Inside the arena, outside obstacles, not overlapping: a start that cannot
 // work is refused before one robot's controller workspace is allocated.
 void SceneRuntime::check_start(const Params& s) const {
-  const double rc = settings_.limits.radius;
+  const double rc = settings_.info.limits.radius;
   std::vector<BetaPoint> moving;
   moving_obstacles(0.0, moving);
   const size_t n = start_.size();
@@ -183,7 +177,8 @@ void SceneRuntime::check_start(const Params& s) const {
     const Vec3& p = start_[i].p;
     const Params& gp = s.get_records("groups")[static_cast<size_t>(group_of_[i])];
     const std::string robot = "robot " + std::to_string(i - static_cast<size_t>(g.first)) + " of group " + g.name;
-    if (!((p.array() >= settings_.arena_min.array()).all() && (p.array() <= settings_.arena_max.array()).all()))
+    const SceneInfo& arena = settings_.info;
+    if (!((p.array() >= arena.arena_min.array()).all() && (p.array() <= arena.arena_max.array()).all()))
       gp.fail("start", robot + " starts outside the arena; move the start or reduce count/spacing");
     if (world_->clearance(p) <= rc)
       gp.fail("start", robot + " starts inside or touching an obstacle (clearance " +

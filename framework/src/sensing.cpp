@@ -39,7 +39,7 @@ void sensing_view(SensingModel& model, const SensingInput& in, const SensingTrut
 
 SensingStage::SensingStage(const SceneRuntime& scene)
     : model_(scene.make_sensing_model()), exact_(model_->exact()),
-      options_(SensingOptions::from(scene.sensing_entry().params, scene.settings().dt)) {
+      options_(SensingOptions::from(scene.sensing_entry().params, scene.settings().info.dt)) {
   if (exact_) return;
   const size_t n = static_cast<size_t>(scene.robot_count());
   view_neighbours_.resize(n);

@@ -29,11 +29,13 @@ void add_tune_options(CLI::App& tune, TuneOptions& o) {
   tune.add_option("--out", o.out, "tuning folder: tuning.json, report.md, controllers/, fig_convergence.png")->required();
   tune.add_flag("--force", o.force, "start over in an existing tuning folder");
   tune.add_flag("--resume", o.resume, "continue from DIR/tuning.json (recorded evaluations are re-used)");
-  tune.add_option("--tuner-seed", o.tuner_seed, "seed of the optimiser's random numbers (nlopt_srand), default 1");
-  tune.add_option("--polish-fraction", o.polish_fraction, "two-stage NLopt: budget share of the local stage (0.25)");
-  tune.add_option("--initial-step", o.initial_step, "local NLopt: initial step in the unit cube (0.1)");
-  tune.add_option("--ceres-step", o.ceres_step, "Ceres central differences: step as a fraction of each range (1e-2)");
-  tune.add_option("--population", o.population, "NLopt population (0: the algorithm's default)")
+  // The backends' own settings, a section of their own in --help (check_backend_options refuses the other's).
+  CLI::Option_group* backend = tune.add_option_group("Backend options");
+  backend->add_option("--tuner-seed", o.tuner_seed, "seed of the optimiser's random numbers (nlopt_srand), default 1");
+  backend->add_option("--polish-fraction", o.polish_fraction, "two-stage NLopt: budget share of the local stage (0.25)");
+  backend->add_option("--initial-step", o.initial_step, "local NLopt: initial step in the unit cube (0.1)");
+  backend->add_option("--ceres-step", o.ceres_step, "Ceres central differences: step as a fraction of each range (1e-2)");
+  backend->add_option("--population", o.population, "NLopt population (0: the algorithm's default)")
       ->check(CLI::NonNegativeNumber);
   tune.add_flag("--quiet", o.quiet, "no progress line");
   tune.add_flag("!--no-figures", o.figures, "skip fig_convergence.png");

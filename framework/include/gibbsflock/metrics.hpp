@@ -88,13 +88,17 @@ struct TimingResult {  // wall-clock figures: they vary between runs
   int64_t over_budget_robot_steps = 0;
 };
 
-struct RunMetrics {
-  int schema = kResultsSchema;
+// Which run and how far it went: what a run says about itself (RunInfo) and what its metrics repeat.
+struct RunHeader {
   std::string scene;
   uint64_t seed = 1;
   double dt = 0.0;
   int64_t steps = 0;
   double simulated_time = 0.0;
+};
+
+struct RunMetrics : RunHeader {
+  int schema = kResultsSchema;
   std::vector<RobotResult> robots;
   std::vector<GroupResult> groups;
   OverallResult overall;
@@ -119,12 +123,7 @@ RunMetrics metrics_from_json(const std::string& text, const std::string& origin)
 
 // What a run's metrics say about the run itself, beside the accumulated sums
 // (a Simulation gives it; tests build it by hand).
-struct RunInfo {
-  std::string scene;
-  uint64_t seed = 1;
-  double dt = 0.0;
-  int64_t steps = 0;
-  double simulated_time = 0.0;
+struct RunInfo : RunHeader {
   int threads = 1;
   std::optional<SensingResult> sensing;  // none: exact sensing
   const CommandTransport* transport = nullptr;

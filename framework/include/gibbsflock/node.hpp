@@ -42,9 +42,9 @@ class RobotNode {
   int group() const { return scene_->robot_group()[static_cast<size_t>(robot_)]; }
   const GroupRuntime& group_runtime() const { return scene_->group_of_robot(robot_); }
   int robot_count() const { return scene_->robot_count(); }
-  double dt() const { return scene_->settings().dt; }
+  double dt() const { return scene_->settings().info.dt; }
   int64_t total_steps() const { return scene_->settings().total_steps; }
-  const Limits& limits() const { return scene_->settings().limits; }
+  const Limits& limits() const { return scene_->settings().info.limits; }
   // The scene as this node built it (groups, start states, world): never stepped.
   const SceneRuntime& scene() const { return *scene_; }
 

@@ -47,13 +47,9 @@ std::string robot_at(const GroupRuntime& g, int robot, int64_t step, double t);
 
 // What the scene file says about time, the arena and the success rule.
 struct SceneSettings {
-  std::string name;
-  uint64_t seed = 1;
-  double dt = 0.05;
-  double duration = 0.0;
+  // What every plugin of the scene is told: name, folder, seed, dt, duration, limits, plant, arena.
+  SceneInfo info;
   int64_t total_steps = 0;
-  Limits limits;
-  Vec3 arena_min = Vec3::Zero(), arena_max = Vec3::Zero();
   double centroid_tolerance = 0.3, robot_tolerance = 0.75, lattice_margin = 0.3, steady_tolerance = 0.02;
   double control_budget = 0.0;  // [s]; 0: none
   bool fail_over_budget = false;

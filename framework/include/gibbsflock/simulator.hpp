@@ -52,7 +52,7 @@ class Simulation {
   int64_t step_index() const { return step_; }
   int64_t total_steps() const { return scene_->settings().total_steps; }
   double time() const { return static_cast<double>(step_) * dt(); }
-  double dt() const { return scene_->settings().dt; }
+  double dt() const { return scene_->settings().info.dt; }
   int robot_count() const { return scene_->robot_count(); }
   const std::vector<RobotState>& states() const { return states_; }
   const std::vector<Vec3>& u_cmd() const { return u_cmd_; }
@@ -64,10 +64,10 @@ class Simulation {
   const std::vector<ControlReport>& reports() const { return reports_; }
   const std::vector<GroupRuntime>& groups() const { return scene_->groups(); }
   const World& world() const { return scene_->world(); }
-  const Limits& limits() const { return scene_->settings().limits; }
+  const Limits& limits() const { return scene_->settings().info.limits; }
   int threads() const { return loop_.threads(); }
-  uint64_t seed() const { return scene_->settings().seed; }
-  const std::string& scene_name() const { return scene_->settings().name; }
+  uint64_t seed() const { return scene_->settings().info.seed; }
+  const std::string& scene_name() const { return scene_->settings().info.scene_name; }
   CommandTransport* transport() const { return transport_; }
   const CommandSource& command_source() const { return *commands_; }
   const MetricsAccumulator& metrics() const { return *metrics_; }
