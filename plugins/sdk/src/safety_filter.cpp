@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "gibbsflock/scratch_pool.hpp"  // grow
 
@@ -49,31 +50,33 @@ void SafetyFilter::configure(const Params& section, double dt) {
 
 void SafetyFilter::Scratch::reserve(int capacity, size_t members, size_t obstacle_points) {
   grow(clearance, static_cast<size_t>(capacity) + 1);
-  if (threat_robots.capacity() < members) threat_robots.reserve(std::max(members, 2 * threat_robots.capacity()));
-  if (threat_obstacles.capacity() < obstacle_points)
-    threat_obstacles.reserve(std::max(obstacle_points, 2 * threat_obstacles.capacity()));
+  for (auto [list, size] : {std::pair{&threat_robots, members}, std::pair{&threat_static, obstacle_points},
+                            std::pair{&threat_dynamic, obstacle_points}})
+    if (list->capacity() < size) list->reserve(std::max(size, 2 * list->capacity()));
 }
 
 int SafetyFilter::apply(const Observation& obs, const Plant& plant, Eigen::Matrix3Xd& u, int n, Scratch& s,
                         const Resample& uniform) const {
   const Steps st = steps(obs);
   select_threats(obs, st, s);
-  score(obs, plant, st, u, 0, n, s);
+  if (s.threat_robots.empty() && s.threat_static.empty() && s.threat_dynamic.empty()) return n;  // all pass
+  score(obs, plant, st, u, 0, n, false, s);
   int kept = keep_passing(u, n, s);
   if (kept == 0 && fallback_ == Fallback::kUniform) {
     n = uniform(u);
-    score(obs, plant, st, u, 0, n, s);
+    score(obs, plant, st, u, 0, n, false, s);
     kept = keep_passing(u, n, s);
   } else if (kept == 0 && fallback_ == Fallback::kBraking) {
     const Vec3& v = obs.clique[0].state.v;
     const double speed = v.norm();
     if (speed > 1e-9) {
       u.col(n) = (-obs.limits.u_max / speed) * v;
-      score(obs, plant, st, u, n, n + 1, s);
+      score(obs, plant, st, u, n, n + 1, false, s);
       kept = keep_passing(u, ++n, s);
     }
   }
   if (kept > 0) return kept;
+  score(obs, plant, st, u, 0, n, true, s);  // none passes: the whole paths rank the failures
   int best = 0;
   for (int m = 1; m < n; ++m)
     if (s.clearance[static_cast<size_t>(m)] > s.clearance[static_cast<size_t>(best)]) best = m;
@@ -92,7 +95,8 @@ SafetyFilter::Steps SafetyFilter::steps(const Observation& obs) const {
 // apart than that plus the safety distance and the margin (and 1e-9 m for
 // rounding) passes every candidate, so leaving it out changes no decision:
 // a passing candidate still passes, and a failing one's clearance (what the
-// fallback ranks) is a minimum over threats only. It saves most of the work.
+// fallback ranks) is a minimum over threats only. may_come_close then drops
+// what the relative motion keeps away (a flock mate flying alongside).
 void SafetyFilter::select_threats(const Observation& obs, const Steps& st, Scratch& s) const {
   const Agent& self = obs.clique[0];
   const Limits& lim = obs.limits;
@@ -100,12 +104,14 @@ void SafetyFilter::select_threats(const Observation& obs, const Steps& st, Scrat
   const double own = reach * std::max(lim.v_max, self.state.v.norm()) * (1.0 + 1e-12);
   const double slack = margin_ + 1e-9;
   s.threat_robots.clear();
-  s.threat_obstacles.clear();
+  s.threat_static.clear();
+  s.threat_dynamic.clear();
   s.aged = false;
   for (size_t j = 1; j < obs.clique.size(); ++j) {
     const Agent& o = obs.clique[j];
     const double widen = drift(o.age, reach, lim);
-    if ((self.state.p - o.state.p).norm() - own - reach * o.state.v.norm() - (2.0 * lim.radius + widen) < slack) {
+    if ((self.state.p - o.state.p).norm() - own - reach * o.state.v.norm() - (2.0 * lim.radius + widen) < slack &&
+        may_come_close(self.state, st, lim, o.state.p, o.state.v, 2.0 * lim.radius, o.age)) {
       s.threat_robots.push_back(static_cast<int>(j));
       s.aged = s.aged || widen > 0.0;
     }
@@ -113,54 +119,105 @@ void SafetyFilter::select_threats(const Observation& obs, const Steps& st, Scrat
   for (size_t k = 0; k < self.obstacles.size(); ++k) {
     const BetaPoint& b = self.obstacles[k];
     const double widen = b.dynamic ? drift(b.age, reach, lim) : 0.0;
-    const double safe = b.dynamic ? lim.radius + b.radius + widen : lim.radius;
-    const double moves = b.dynamic ? reach * b.v.norm() : 0.0;
-    if ((self.state.p - b.p).norm() - own - moves - safe < slack) {
-      s.threat_obstacles.push_back(static_cast<int>(k));
+    const double safe = b.dynamic ? lim.radius + b.radius : lim.radius;
+    const Vec3 v = b.dynamic ? b.v : Vec3::Zero();
+    if ((self.state.p - b.p).norm() - own - reach * v.norm() - (safe + widen) < slack &&
+        may_come_close(self.state, st, lim, b.p, v, safe, b.dynamic ? b.age : 0.0)) {
+      (b.dynamic ? s.threat_dynamic : s.threat_static).push_back(static_cast<int>(k));
       s.aged = s.aged || widen > 0.0;
+    }
+  }
+  predict_threats(obs, st, s);
+}
+
+// Whether some candidate's path may come within safe + margin of q + tau w
+// at a step of the check. Held for k steps of h, any candidate leaves the
+// constant-velocity path p + tau v by at most u_max tau^2 / 2: the applied
+// acceleration never exceeds u_max, since the speed limit scales v + h u back
+// onto the ball |v| <= v_max, a projection, which moves it no farther than h u
+// when v is inside the ball. (Outside it, as can only come from a state the
+// plant did not make, nothing is dropped.)
+bool SafetyFilter::may_come_close(const RobotState& self, const Steps& st, const Limits& lim, const Vec3& q,
+                                  const Vec3& w, double safe, double age) const {
+  if (self.v.norm() > lim.v_max) return true;
+  const Vec3 dp = self.p - q, dv = self.v - w;
+  const double half_u = 0.5 * lim.u_max * (1.0 + 1e-12), slack = margin_ + 1e-9;
+  for (int k = 1; k <= st.count; ++k) {
+    const double tau = k * st.dt;
+    if ((dp + tau * dv).norm() - half_u * tau * tau - safe - drift(age, tau, lim) < slack) return true;
+  }
+  return false;
+}
+
+void SafetyFilter::predict_threats(const Observation& obs, const Steps& st, Scratch& s) const {
+  const size_t per = s.threat_robots.size() + s.threat_dynamic.size();
+  grow(s.track, static_cast<Eigen::Index>(per) * st.count);
+  Eigen::Index col = 0;
+  for (int k = 1; k <= st.count; ++k) {
+    const double tau = k * st.dt;
+    for (int j : s.threat_robots) {
+      const RobotState& o = obs.clique[static_cast<size_t>(j)].state;
+      s.track.col(col++) = o.p + tau * o.v;
+    }
+    for (int kb : s.threat_dynamic) {
+      const BetaPoint& b = obs.clique[0].obstacles[static_cast<size_t>(kb)];
+      s.track.col(col++) = b.p + tau * b.v;
     }
   }
 }
 
 void SafetyFilter::score(const Observation& obs, const Plant& plant, const Steps& st, const Eigen::Matrix3Xd& u,
-                         int from, int n, Scratch& s) const {
-  for (int m = from; m < n; ++m) s.clearance[static_cast<size_t>(m)] = clearance(obs, plant, st, u.col(m), s);
+                         int from, int n, bool exact, Scratch& s) const {
+  const double stop_below = exact ? -std::numeric_limits<double>::infinity() : margin_;
+  for (int m = from; m < n; ++m)
+    s.clearance[static_cast<size_t>(m)] = s.aged ? path_clearance<true>(obs, plant, st, u.col(m), stop_below, s)
+                                                 : path_clearance<false>(obs, plant, st, u.col(m), stop_below, s);
 }
 
 // The least distance beyond the safety distance along robot i's path with u
 // held for the filter horizon, against constant-velocity predictions of the
 // threatening neighbours (2 r_c) and dynamic obstacles (r_c + r_beta) and the
-// static beta-points (r_c). Without heard ages (exact sensing) the path is
-// scored without the age terms: the same numbers, fewer instructions.
-double SafetyFilter::clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u,
-                               const Scratch& s) const {
-  return s.aged ? path_clearance<true>(obs, plant, st, u, s) : path_clearance<false>(obs, plant, st, u, s);
-}
-
+// static beta-points (r_c); returned as soon as it is below `stop_below`.
+// Without heard ages (exact sensing) the age terms are left out, and the
+// nearest neighbour and the nearest static point are found by squared
+// distance with one square root each: sqrt and the subtraction of a common
+// safety distance are monotone, so the minimum is the same number.
 template <bool kAged>
 double SafetyFilter::path_clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u,
-                                    const Scratch& s) const {
+                                    double stop_below, const Scratch& s) const {
   const Agent& self = obs.clique[0];
   const Limits& lim = obs.limits;
+  const double inf = std::numeric_limits<double>::infinity();
+  const Vec3 u_saturated = plant.saturate(u);
+  const size_t robots = s.threat_robots.size(), dynamic = s.threat_dynamic.size();
   RobotState x = self.state;
   const Vec3& p = x.p;
-  double c = std::numeric_limits<double>::infinity();
+  double c = inf;
+  const double* q = s.track.data();  // step k's predicted threat positions, 3 doubles each
   for (int k = 1; k <= st.count; ++k) {
-    x = plant.step(x, u, st.dt).next;  // the host's own plant
+    x = plant.step_saturated(x, u_saturated, st.dt).next;  // the host's own plant
     const double tau = k * st.dt;
-    for (int j : s.threat_robots) {
-      const Agent& o = obs.clique[static_cast<size_t>(j)];
-      double d = (p - (o.state.p + tau * o.state.v)).norm() - 2.0 * lim.radius;
-      if constexpr (kAged) d -= drift(o.age, tau, lim);
-      c = std::min(c, d);
+    double robots2 = inf, static2 = inf;  // squared distances (exact sensing)
+    for (size_t j = 0; j < robots; ++j, q += 3) {
+      const double d2 = (p - Eigen::Map<const Vec3>(q)).squaredNorm();
+      if constexpr (kAged) {
+        const double age = obs.clique[static_cast<size_t>(s.threat_robots[j])].age;
+        c = std::min(c, std::sqrt(d2) - 2.0 * lim.radius - drift(age, tau, lim));
+      } else {
+        robots2 = std::min(robots2, d2);
+      }
     }
-    for (int kb : s.threat_obstacles) {
-      const BetaPoint& b = self.obstacles[static_cast<size_t>(kb)];
-      const Vec3 q = b.dynamic ? Vec3(b.p + tau * b.v) : b.p;
-      double safe = b.dynamic ? lim.radius + b.radius : lim.radius;
-      if constexpr (kAged) safe += b.dynamic ? drift(b.age, tau, lim) : 0.0;
-      c = std::min(c, (p - q).norm() - safe);
+    for (int kb : s.threat_static)
+      static2 = std::min(static2, (p - self.obstacles[static_cast<size_t>(kb)].p).squaredNorm());
+    for (size_t j = 0; j < dynamic; ++j, q += 3) {
+      const BetaPoint& b = self.obstacles[static_cast<size_t>(s.threat_dynamic[j])];
+      double safe = lim.radius + b.radius;
+      if constexpr (kAged) safe += drift(b.age, tau, lim);
+      c = std::min(c, (p - Eigen::Map<const Vec3>(q)).norm() - safe);
     }
+    if (robots2 < inf) c = std::min(c, std::sqrt(robots2) - 2.0 * lim.radius);
+    if (static2 < inf) c = std::min(c, std::sqrt(static2) - lim.radius);
+    if (c < stop_below) return c;
   }
   return c;
 }

@@ -30,11 +30,13 @@ class Plant {
   // Holds u for h seconds: saturate |u| <= u_max, then v+ = v + h u scaled to
   // |v+| <= v_max; the position moves with the acceleration actually applied,
   // u_applied = (v+ - v)/h, so p and v stay consistent.
-  PlantStep step(const RobotState& x, const Vec3& u, double h) const {
+  PlantStep step(const RobotState& x, const Vec3& u, double h) const { return step_saturated(x, saturate(u), h); }
+
+  // The same step for a command already saturated (saturate's result): a
+  // command held over many steps is saturated once.
+  PlantStep step_saturated(const RobotState& x, const Vec3& u_saturated, double h) const {
     PlantStep s;
-    s.u_saturated = u;
-    const double un = u.norm();
-    if (un > u_max_) s.u_saturated *= u_max_ / un;
+    s.u_saturated = u_saturated;
     Vec3 v_next = x.v + h * s.u_saturated;
     const double vn = v_next.norm();
     if (vn > v_max_) v_next *= v_max_ / vn;

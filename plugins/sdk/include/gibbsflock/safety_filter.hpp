@@ -25,7 +25,10 @@ class GIBBSFLOCK_SDK_LOCAL SafetyFilter {
   // One call's buffers, leased with the controller's scratch.
   struct Scratch {
     std::vector<double> clearance;  // of each candidate examined
-    std::vector<int> threat_robots, threat_obstacles;  // indices the filter checks
+    std::vector<int> threat_robots, threat_static, threat_dynamic;  // indices the filter checks
+    // The moving threats' constant-velocity positions at each step of the check, the same for every
+    // candidate: step k's block holds the robots', then the dynamic obstacles'.
+    Eigen::Matrix3Xd track;
     bool aged = false;  // some threat was heard with an age (its distance is widened)
     // For up to `capacity` candidates (+ the braking one), `members` clique
     // members and `obstacle_points` perceived obstacles; only ever grows.
@@ -60,11 +63,15 @@ class GIBBSFLOCK_SDK_LOCAL SafetyFilter {
   };
   Steps steps(const Observation& obs) const;
   void select_threats(const Observation& obs, const Steps& st, Scratch& s) const;
+  bool may_come_close(const RobotState& self, const Steps& st, const Limits& lim, const Vec3& q, const Vec3& w,
+                      double safe, double age) const;
+  void predict_threats(const Observation& obs, const Steps& st, Scratch& s) const;
+  // Scores columns [from, n) of u. With `exact` false a path stops being followed once it is below
+  // the margin (it fails whatever comes later); apply rescores exactly before ranking failures.
   void score(const Observation& obs, const Plant& plant, const Steps& st, const Eigen::Matrix3Xd& u, int from, int n,
-             Scratch& s) const;
-  double clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u, const Scratch& s) const;
+             bool exact, Scratch& s) const;
   template <bool kAged>
-  double path_clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u,
+  double path_clearance(const Observation& obs, const Plant& plant, const Steps& st, const Vec3& u, double stop_below,
                         const Scratch& s) const;
   int keep_passing(Eigen::Matrix3Xd& u, int n, const Scratch& s) const;
   double drift(double age, double tau, const Limits& lim) const;
