@@ -15,6 +15,7 @@ add_library(gibbsflock SHARED
   src/perception.cpp
   src/perception_stage.cpp
   src/command_sources.cpp
+  src/control_budget.cpp
   src/results_json.cpp
   src/interrupt.cpp
   src/node.cpp

@@ -54,7 +54,7 @@ int run_plan(const PlanArgs& a, Registry& registry) {
   for (const auto& g : sim.groups()) found = found || g.name == a.group;
   if (!found) throw ConfigError(SourceLoc{"--group " + a.group, 0, 0}, "", "no group named '" + a.group + "'");
   prepare_output_dir(out, a.force);
-  write_file_atomic((fs::path(out) / "scene.json").string(), sim.scene_geometry_json());
+  write_file_atomic((fs::path(out) / "scene.json").string(), scene_geometry_json(sim.scene()));
   write_file_atomic((fs::path(out) / "config.yaml").string(), effective_config_yaml(scene));
   nlohmann::json summary = nlohmann::json::object();
   for (const auto& g : sim.groups())

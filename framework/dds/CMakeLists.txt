@@ -19,8 +19,8 @@ target_compile_definitions(gibbsflock_dds PRIVATE
   GIBBSFLOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GIBBSFLOCK_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gibbsflock")
 
-# The command line's sim, node and launch (src/cli.cpp), linked into gibbsflock by framework/cli.
-gibbsflock_cli_commands(TARGET gibbsflock_dds_cli SOURCES src/cli.cpp LINK gibbsflock_dds
+# The command line's sim, launch and node (src/cli_*.cpp), linked into gibbsflock by framework/cli.
+gibbsflock_cli_commands(TARGET gibbsflock_dds_cli SOURCES src/cli_args.cpp src/cli_sim.cpp src/cli_launch.cpp src/cli_node.cpp LINK gibbsflock_dds
   FUNCTION gibbsflock::dds::register_cli_commands)
 
 install(FILES loopback.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/dds)

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <iostream>
 #include <sstream>
 
 #include "gibbsflock/metrics.hpp"
@@ -119,29 +118,6 @@ void TransportCommands::commands(Simulation& sim, const CommandBatch& out) {
   transport_.commands(sim, out.u, out.reports, out.compute_seconds);
   for (size_t i = 0; i < out.u.size(); ++i)
     if (!out.u[i].allFinite()) out.errors[i] = "returned a non-finite control";
-}
-
-ControlBudget::ControlBudget(const SceneRuntime& scene, MetricsAccumulator& metrics)
-    : scene_(scene), metrics_(metrics) {}
-
-void ControlBudget::on_step(const Simulation& sim, const StepView& step) {
-  const SceneSettings& s = scene_.settings();
-  if (s.control_budget <= 0.0) return;
-  for (size_t i = 0; i < step.compute_seconds.size(); ++i) {
-    if (step.compute_seconds[i] <= s.control_budget) continue;
-    metrics_.count_over_budget();
-    const GroupRuntime& g = scene_.group_of_robot(static_cast<int>(i));
-    const std::string msg = "controller '" + g.controller_type + "' took " +
-                            std::to_string(step.compute_seconds[i] * 1e3) + " ms, over time.control_budget " +
-                            std::to_string(s.control_budget * 1e3) + " ms (" +
-                            robot_at(g, static_cast<int>(i), step.step, step.t) + ")";
-    if (s.fail_over_budget) throw RunError(msg);
-    if (!warned_) {
-      std::cerr << "warning: " << msg << "; further overruns are counted in metrics.json\n";
-      warned_ = true;
-    }
-  }
-  (void)sim;
 }
 
 }  // namespace gibbsflock

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gibbsflock/metrics.hpp"
+#include "gibbsflock/run.hpp"
 #include "gibbsflock/simulator.hpp"
 
 namespace gibbsflock {
@@ -455,19 +456,19 @@ RunMetrics metrics_from_json(const std::string& text, const std::string& origin)
   }
 }
 
-std::string Simulation::scene_geometry_json() const {
-  const SceneSettings& s = scene_->settings();
+std::string scene_geometry_json(const SceneRuntime& scene) {
+  const SceneSettings& s = scene.settings();
   json j;
   j["arena"] = {{"min", vec(s.info.arena_min)}, {"max", vec(s.info.arena_max)}};
   json shapes = json::array();
-  for (const auto& sh : world().shapes()) shapes.push_back(json::parse(sh->describe()));
+  for (const auto& sh : scene.world().shapes()) shapes.push_back(json::parse(sh->describe()));
   j["static"] = shapes;
   json sources = json::array();
-  for (const auto& src : scene_->sources())
+  for (const auto& src : scene.sources())
     sources.push_back({{"type", src->type_name()}, {"name", src->instance_name()}, {"shapes", json::parse(src->describe())}});
   j["sources"] = sources;
   json openings = json::array();
-  for (const auto& o : world().openings())
+  for (const auto& o : scene.world().openings())
     openings.push_back({{"tag", o.tag},
                         {"center", vec(o.center)},
                         {"normal", vec(o.normal)},
@@ -476,7 +477,7 @@ std::string Simulation::scene_geometry_json() const {
                         {"height", o.height}});
   j["openings"] = openings;
   json group_list = json::array();
-  for (const auto& g : groups())
+  for (const auto& g : scene.groups())
     group_list.push_back({{"name", g.name}, {"count", g.count}, {"start", vec(g.start)}, {"goal", vec(g.goal)},
                       {"controller", g.controller_type}});
   j["groups"] = group_list;

@@ -51,7 +51,7 @@ class ResultFolder {
     write_file_atomic(path(".space_for_status"), std::string(kStatusReserve, 'x'));  // not zeros: no compression
     try {
       write_file_atomic(path("config.yaml"), effective_config_yaml(scene));
-      write_file_atomic(path("scene.json"), sim.scene_geometry_json());
+      write_file_atomic(path("scene.json"), scene_geometry_json(sim.scene()));
       const double t_end = static_cast<double>(sim.total_steps()) * sim.dt();
       for (const auto& g : sim.groups())
         write_file_atomic(path("reference_" + g.name + ".csv"), reference_csv(*g.reference, sim.dt(), t_end));

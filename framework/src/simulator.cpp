@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "gibbsflock/command_sources.hpp"
+#include "gibbsflock/control_budget.hpp"
 #include "gibbsflock/metrics.hpp"
 
 namespace gibbsflock {

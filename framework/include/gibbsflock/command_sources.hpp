@@ -65,16 +65,4 @@ class TransportCommands : public CommandSource {
   CommandTransport& transport_;
 };
 
-// time.control_budget: counts (or fails on) robot-steps whose control took longer.
-class ControlBudget : public StepObserver {
- public:
-  ControlBudget(const SceneRuntime& scene, MetricsAccumulator& metrics);
-  void on_step(const Simulation& sim, const StepView& step) override;
-
- private:
-  const SceneRuntime& scene_;
-  MetricsAccumulator& metrics_;
-  bool warned_ = false;
-};
-
 }  // namespace gibbsflock

@@ -18,6 +18,8 @@
 
 namespace gibbsflock {
 
+class SceneRuntime;
+
 struct RunOptions {
   // Sink: a result folder (empty: none). An existing non-empty folder is refused unless `force`.
   std::string out_dir;
@@ -58,6 +60,9 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
 // reference_<group>.csv: t, p, v every dt up to t_end (a run's folder and `plan`); `length`, when
 // given, gets the path's length from the reference's point at t = 0.
 std::string reference_csv(const Reference& reference, double dt, double t_end, double* length = nullptr);
+
+// scene.json: the arena, obstacles, openings and groups of a built scene, for figures and the replay.
+std::string scene_geometry_json(const SceneRuntime& scene);
 
 // Writes text atomically (temporary file, then rename). Throws OutputError.
 void write_file_atomic(const std::string& path, const std::string& text);

@@ -101,9 +101,6 @@ class Simulation {
   // Robot-steps whose control exceeded time.control_budget (wall time; 0 without a budget).
   int64_t over_budget_steps() const;
 
-  // Obstacles and openings as JSON, for figures.
-  std::string scene_geometry_json() const;
-
  private:
   void perceive();
   void build_clique(int i);
