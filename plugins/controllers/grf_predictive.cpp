@@ -361,6 +361,7 @@ class GrfPredictive final : public Controller {
     std::vector<BetaPoint> obstacles;  // one member's, moved to t + H
     CliqueModel model;
     SafetyFilter::Scratch filter;
+    int filter_steps = 0;  // the filter's check, in steps of dt (0: no filter)
     MeanField mf;
 
     // Buffers for cliques of `members` members of up to `capacity` candidates
@@ -372,7 +373,7 @@ class GrfPredictive final : public Controller {
       if (sphi.size() < capacity) sphi.resize(capacity);
       grow(fu, capacity + 1);
       model.reserve(members);
-      filter.reserve(capacity, members, obstacle_points);
+      filter.reserve(capacity, members, obstacle_points, filter_steps);
       grow(obstacles, obstacle_points);
     }
 
@@ -411,7 +412,9 @@ class GrfPredictive final : public Controller {
     const auto call = cache_blocks(static_cast<size_t>(c_call), pairs_possible);
     scratch_ = std::static_pointer_cast<ScratchPool<Scratch>>(
         ctx.group_shared("grf_predictive/scratch", [] { return std::make_shared<ScratchPool<Scratch>>(); }));
+    const int filter_steps = filter_.enabled() ? filter_.steps_for(ctx.scene().dt) : 0;
     scratch_->reserve(ctx.scene().threads, [=](Scratch& s) {
+      s.ws.filter_steps = filter_steps;
       s.ws.reserve(c_call, capacity, obstacles);
       s.cache.reserve(call[0], call[1], cap, call[2], pair_entries);
     });

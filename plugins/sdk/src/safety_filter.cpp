@@ -48,11 +48,18 @@ void SafetyFilter::configure(const Params& section, double dt) {
   }
 }
 
-void SafetyFilter::Scratch::reserve(int capacity, size_t members, size_t obstacle_points) {
+void SafetyFilter::Scratch::reserve(int capacity, size_t members, size_t obstacle_points, int steps) {
   grow(clearance, static_cast<size_t>(capacity) + 1);
   for (auto [list, size] : {std::pair{&threat_robots, members}, std::pair{&threat_static, obstacle_points},
                             std::pair{&threat_dynamic, obstacle_points}})
     if (list->capacity() < size) list->reserve(std::max(size, 2 * list->capacity()));
+  grow_track(steps);
+}
+
+// Sized for the most threats the lists hold without growing, so that it grows with them, not per call.
+void SafetyFilter::Scratch::grow_track(int steps) {
+  const size_t most = threat_robots.capacity() + threat_dynamic.capacity();
+  grow(track, static_cast<Eigen::Index>(most) * steps);
 }
 
 int SafetyFilter::apply(const Observation& obs, const Plant& plant, Eigen::Matrix3Xd& u, int n, Scratch& s,
@@ -86,7 +93,11 @@ int SafetyFilter::apply(const Observation& obs, const Plant& plant, Eigen::Matri
 
 SafetyFilter::Steps SafetyFilter::steps(const Observation& obs) const {
   const double dt = obs.dt > 0.0 ? obs.dt : 0.05;
-  return {dt, std::max(1, static_cast<int>(std::ceil(horizon_ / dt - 1e-9)))};
+  return {dt, steps_for(dt)};
+}
+
+int SafetyFilter::steps_for(double dt) const {
+  return std::max(1, static_cast<int>(std::ceil(horizon_ / dt - 1e-9)));
 }
 
 // The neighbours and obstacles that could bring some candidate's path
@@ -150,8 +161,7 @@ bool SafetyFilter::may_come_close(const RobotState& self, const Steps& st, const
 }
 
 void SafetyFilter::predict_threats(const Observation& obs, const Steps& st, Scratch& s) const {
-  const size_t per = s.threat_robots.size() + s.threat_dynamic.size();
-  grow(s.track, static_cast<Eigen::Index>(per) * st.count);
+  s.grow_track(st.count);
   Eigen::Index col = 0;
   for (int k = 1; k <= st.count; ++k) {
     const double tau = k * st.dt;

@@ -21,6 +21,8 @@ class GIBBSFLOCK_SDK_LOCAL SafetyFilter {
   // Reads the section; when enabled, a horizon shorter than the scene's dt is an error.
   void configure(const Params& section, double dt);
   bool enabled() const { return enabled_; }
+  // The steps of dt the check holds a candidate for (the horizon rounded up to whole steps).
+  int steps_for(double dt) const;
 
   // One call's buffers, leased with the controller's scratch.
   struct Scratch {
@@ -31,8 +33,10 @@ class GIBBSFLOCK_SDK_LOCAL SafetyFilter {
     Eigen::Matrix3Xd track;
     bool aged = false;  // some threat was heard with an age (its distance is widened)
     // For up to `capacity` candidates (+ the braking one), `members` clique
-    // members and `obstacle_points` perceived obstacles; only ever grows.
-    void reserve(int capacity, size_t members, size_t obstacle_points);
+    // members and `obstacle_points` perceived obstacles, checked over `steps`
+    // steps (SafetyFilter::steps_for); only ever grows.
+    void reserve(int capacity, size_t members, size_t obstacle_points, int steps);
+    void grow_track(int steps);
   };
 
   // Writes the sampler's candidates for u_g = 0 into the first columns of its
