@@ -110,5 +110,42 @@ if(GIBBSFLOCK_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
+# The Python module (python/): on when pybind11 (pybind11-dev) and the development files of
+# Debian's /usr/bin/python3 (python3-dev) are found; never under the sanitizers or the fuzzers
+# (an instrumented module cannot be loaded into an uninstrumented interpreter).
+set(GIBBSFLOCK_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
+set(gibbsflock_python_why "")
+if(GIBBSFLOCK_SANITIZE OR GIBBSFLOCK_FUZZ)
+  set(gibbsflock_python_why "a sanitizer or fuzzer build")
+else()
+  set(Python_EXECUTABLE ${GIBBSFLOCK_PYTHON_EXECUTABLE})
+  find_package(Python 3.8 QUIET COMPONENTS Interpreter Development.Module)
+  if(NOT Python_Development.Module_FOUND)
+    set(gibbsflock_python_why "no development files for ${GIBBSFLOCK_PYTHON_EXECUTABLE}: apt-get install python3-dev")
+  else()
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 2.6 CONFIG QUIET)
+    if(NOT pybind11_FOUND)
+      set(gibbsflock_python_why "pybind11 not found: apt-get install pybind11-dev")
+    endif()
+  endif()
+endif()
+if(gibbsflock_python_why STREQUAL "")
+  set(gibbsflock_python_found ON)
+  set(gibbsflock_python_off_reason "GIBBSFLOCK_PYTHON=OFF")
+else()
+  set(gibbsflock_python_found OFF)
+  set(gibbsflock_python_off_reason ${gibbsflock_python_why})
+endif()
+gibbsflock_found_option(GIBBSFLOCK_PYTHON
+  DOC "Build the Python module gibbsflock (python/) for ${GIBBSFLOCK_PYTHON_EXECUTABLE}"
+  FOUND gibbsflock_python_found
+  NEEDS "pybind11 and the Python development files, in a build without sanitizers: ${gibbsflock_python_why}"
+  ON_STATUS "Python module for ${Python_EXECUTABLE} ${Python_VERSION} (pybind11 ${pybind11_VERSION})"
+  OFF_STATUS "Python module switched off (${gibbsflock_python_off_reason}); everything else builds")
+if(GIBBSFLOCK_PYTHON)
+  add_subdirectory(python)
+endif()
+
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/scenarios)
 install(PROGRAMS scripts/figures.py DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/scripts OPTIONAL)

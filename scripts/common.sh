@@ -15,19 +15,35 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   python3 python3-matplotlib python3-numpy
 )
+# The Python module (python/, docs/python.md): installed when it can be; without them the module
+# and its tests are switched off and everything else builds and tests.
+OPTIONAL_PACKAGES=(pybind11-dev python3-dev python3-pytest)
+
+missing_of() {
+  local p
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
 
 ensure_packages() {
-  local missing=()
-  for p in "${PACKAGES[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-  done
-  if [ ${#missing[@]} -eq 0 ]; then return 0; fi
-  echo "installing from Debian's packages: ${missing[*]}"
-  local sudo=""
+  local missing optional sudo=""
+  mapfile -t missing < <(missing_of "${PACKAGES[@]}")
+  mapfile -t optional < <(missing_of "${OPTIONAL_PACKAGES[@]}")
+  if [ ${#missing[@]} -eq 0 ] && [ ${#optional[@]} -eq 0 ]; then return 0; fi
   if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
   export DEBIAN_FRONTEND=noninteractive
-  $sudo apt-get update -qq
-  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  $sudo apt-get update -qq || [ ${#missing[@]} -eq 0 ]
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "installing from Debian's packages: ${missing[*]}"
+    $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+  if [ ${#optional[@]} -gt 0 ]; then
+    echo "installing the Python module's packages: ${optional[*]}"
+    $sudo apt-get install -y -qq --no-install-recommends "${optional[@]}" ||
+      echo "note: could not install ${optional[*]}: the Python module (python/) and its tests are switched off;" \
+        "everything else builds and tests"
+  fi
 }
 
 # configure once with the same options for demo and test (so the two never

@@ -45,21 +45,27 @@ Vec3 CommandSource::compute_one(Simulation& sim, int i, ControlReport& report) {
   throw RunError("compute_control: the command source '" + name() + "' computes no robot's control in this process");
 }
 
-InProcessControllers::InProcessControllers(const SceneRuntime& scene, RobotLoop& loop) : loop_(loop) {
+InProcessControllers::InProcessControllers(const SceneRuntime& scene, RobotLoop& loop, std::vector<uint8_t> skip)
+    : loop_(loop) {
   // Controllers last: they learn the sizes to allocate for from the built scene.
   controllers_.reserve(static_cast<size_t>(scene.robot_count()));
-  for (int i = 0; i < scene.robot_count(); ++i) controllers_.push_back(scene.make_controller(i));
+  for (int i = 0; i < scene.robot_count(); ++i) {
+    const bool skipped = static_cast<size_t>(i) < skip.size() && skip[static_cast<size_t>(i)];
+    controllers_.push_back(skipped ? Owned<Controller>() : scene.make_controller(i));
+  }
 }
 
 void InProcessControllers::commands(Simulation& sim, const CommandBatch& out) {
   auto control_one = [&](int i) {
     const size_t ui = static_cast<size_t>(i);
-    control_into(*controllers_[ui], sim.observation(i), out, ui);
+    if (controllers_[ui]) control_into(*controllers_[ui], sim.observation(i), out, ui);
   };
   loop_(sim.robot_count(), control_one);
 }
 
 Vec3 InProcessControllers::compute_one(Simulation& sim, int i, ControlReport& report) {
+  if (!controllers_[static_cast<size_t>(i)])
+    throw RunError("compute_control: robot " + std::to_string(i) + "'s commands are set from outside");
   Observation obs = sim.observation(i);
   obs.snapshot = 0;  // a robot alone: nothing shared
   report = ControlReport{};

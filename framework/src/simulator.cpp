@@ -12,6 +12,21 @@ namespace gibbsflock {
 Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int threads)
     : Simulation(scene, registry, SimulationOptions{threads, nullptr, CommandSourceKind::kInProcess}) {}
 
+namespace {
+// Which groups' commands come from outside: per group, and per robot (what the in-process
+// controllers skip). Throws std::invalid_argument on a name that is no group.
+std::vector<uint8_t> external_groups(const SceneRuntime& scene, const std::vector<std::string>& names) {
+  std::vector<uint8_t> out(scene.groups().size(), 0);
+  for (const std::string& name : names) {
+    size_t g = 0;
+    while (g < scene.groups().size() && scene.groups()[g].name != name) ++g;
+    if (g == scene.groups().size()) throw std::invalid_argument("Simulation: no group '" + name + "' for external commands");
+    out[g] = 1;
+  }
+  return out;
+}
+}  // namespace
+
 Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const SimulationOptions& options)
     : scene_(std::make_unique<SceneRuntime>(scene, registry, options.threads)),
       transport_(options.transport),
@@ -20,10 +35,17 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
       perception_(*scene_, !sensing_.exact()) {
   if (transport_ && options.commands != CommandSourceKind::kInProcess)
     throw std::invalid_argument("Simulation: a transport brings the commands; CommandSourceKind::kNodes goes without one");
+  if (!options.external_groups.empty() && (transport_ || options.commands != CommandSourceKind::kInProcess))
+    throw std::invalid_argument("Simulation: external groups go with the in-process controllers only");
+  external_group_ = external_groups(*scene_, options.external_groups);
+  external_set_for_.assign(external_group_.size(), -1);
+  std::vector<uint8_t> external_robot(static_cast<size_t>(robot_count()), 0);
+  for (int i = 0; i < robot_count(); ++i)
+    external_robot[static_cast<size_t>(i)] = external_group_[static_cast<size_t>(scene_->robot_group()[static_cast<size_t>(i)])];
   if (transport_) commands_ = std::make_unique<TransportCommands>(*transport_);
   else if (options.commands == CommandSourceKind::kNodes)
     commands_ = std::make_unique<RobotNodeCommands>(scene, registry, robot_count(), loop_);
-  else commands_ = std::make_unique<InProcessControllers>(*scene_, loop_);
+  else commands_ = std::make_unique<InProcessControllers>(*scene_, loop_, std::move(external_robot));
   metrics_ = std::make_unique<MetricsAccumulator>(*scene_);
   budget_ = std::make_unique<ControlBudget>(*scene_, *metrics_);
   const size_t n = static_cast<size_t>(robot_count());
@@ -35,6 +57,7 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
   reports_.resize(n);
   compute_seconds_.assign(n, 0.0);
   errors_.resize(n);
+  external_u_.assign(n, Vec3::Zero());
   agents_.resize(n);
   cliques_.resize(n);
   for (size_t i = 0; i < n; ++i)
@@ -48,8 +71,14 @@ Simulation::~Simulation() {
 
 int64_t Simulation::over_budget_steps() const { return metrics_->over_budget(); }
 
-void Simulation::step() {
+void Simulation::prepare_step() {
+  if (perceived_step_ == step_) return;
   perceive();
+  perceived_step_ = step_;
+}
+
+void Simulation::step() {
+  prepare_step();
   command();
   integrate();
   const StepView view{step_,
@@ -68,7 +97,7 @@ void Simulation::step() {
 }
 
 void Simulation::finish() {
-  perceive();
+  prepare_step();
   metrics_->on_finish(*this, states_, perception_.truth());
   for (StepObserver* o : observers_) o->on_finish(*this, states_, perception_.truth());
 }
@@ -127,6 +156,7 @@ Observation Simulation::observation(int i) {
 void Simulation::command() {
   const auto wall0 = std::chrono::steady_clock::now();
   commands_->commands(*this, CommandBatch{u_cmd_, reports_, compute_seconds_, errors_});
+  take_external_commands();
   metrics_->add_control_wall(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
   for (int i = 0; i < robot_count(); ++i)
     if (!errors_[static_cast<size_t>(i)].empty()) {
@@ -134,6 +164,40 @@ void Simulation::command() {
       throw RunError("controller '" + g.controller_type + "' " + errors_[static_cast<size_t>(i)] + " (" +
                      robot_at(g, i, step_, time()) + ")");
     }
+}
+
+bool Simulation::external(int group) const {
+  return group >= 0 && static_cast<size_t>(group) < external_group_.size() && external_group_[static_cast<size_t>(group)];
+}
+
+void Simulation::set_commands(int group, std::span<const Vec3> u) {
+  if (!external(group))
+    throw std::invalid_argument("Simulation::set_commands: group " + std::to_string(group) +
+                                " is not one whose commands are set from outside (SimulationOptions::external_groups)");
+  const GroupRuntime& g = scene_->groups()[static_cast<size_t>(group)];
+  if (u.size() != static_cast<size_t>(g.count))
+    throw std::invalid_argument("Simulation::set_commands: group " + g.name + " has " + std::to_string(g.count) +
+                                " robots, " + std::to_string(u.size()) + " commands given");
+  std::copy(u.begin(), u.end(), external_u_.begin() + g.first);
+  external_set_for_[static_cast<size_t>(group)] = step_;
+}
+
+// The external groups' commands of this step, as a controller's: set for this step and finite.
+void Simulation::take_external_commands() {
+  for (int i = 0; i < robot_count(); ++i) {
+    const size_t ui = static_cast<size_t>(i), g = static_cast<size_t>(scene_->robot_group()[ui]);
+    if (!external_group_[g]) continue;
+    reports_[ui] = ControlReport{};
+    compute_seconds_[ui] = 0.0;
+    errors_[ui].clear();
+    if (external_set_for_[g] != step_)
+      errors_[ui] = "got no command for this step: group " + scene_->groups()[g].name +
+                    "'s commands are set from outside (Simulation::set_commands)";
+    else if (!external_u_[ui].allFinite())
+      errors_[ui] = "was given a non-finite command from outside";
+    else
+      u_cmd_[ui] = external_u_[ui];
+  }
 }
 
 // The plant: every robot's command saturated and integrated over dt.

@@ -16,10 +16,11 @@ namespace gibbsflock {
 class SceneRuntime;
 class MetricsAccumulator;
 
-// One controller object per robot, computed in parallel from each robot's observation.
+// One controller object per robot, computed in parallel from each robot's observation; robots
+// marked `skip` (their commands come from elsewhere) get no controller and are left alone.
 class InProcessControllers : public CommandSource {
  public:
-  InProcessControllers(const SceneRuntime& scene, RobotLoop& loop);
+  InProcessControllers(const SceneRuntime& scene, RobotLoop& loop, std::vector<uint8_t> skip = {});
   std::string name() const override { return "in-process"; }
   void commands(Simulation& sim, const CommandBatch& out) override;
   // Robot i's controller on the simulation's observation, with no snapshot (nothing shared).
@@ -27,7 +28,7 @@ class InProcessControllers : public CommandSource {
 
  private:
   RobotLoop& loop_;
-  std::vector<Owned<Controller>> controllers_;
+  std::vector<Owned<Controller>> controllers_;  // null where skipped
 };
 
 // Every robot's command through its own RobotNode (node.hpp), fed the

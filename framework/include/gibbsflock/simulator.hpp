@@ -27,6 +27,10 @@ struct SimulationOptions {
   CommandTransport* transport = nullptr;
   // Without a transport: one controller object per robot, or one RobotNode per robot.
   CommandSourceKind commands = CommandSourceKind::kInProcess;
+  // Groups (by name) whose commands are set from outside before every step (set_commands), e.g.
+  // by a learning loop or a hand-written controller in another language: their robots'
+  // controllers are neither built nor asked. In-process commands only.
+  std::vector<std::string> external_groups = {};
 };
 
 class Simulation {
@@ -40,6 +44,16 @@ class Simulation {
 
   // One step: every robot's command from the current snapshot, then the plant.
   void step();
+  // Perceives the current state for the coming step, once: observation(i) then shows what robot
+  // i's controller is given in step(), which does not perceive again (with a sensing model a
+  // second perception would draw new noise). step() calls it itself.
+  void prepare_step();
+  // Group g's commands for the coming step, one per robot of the group in order (saturated by
+  // the plant as any command). Throws std::invalid_argument unless g is an external group
+  // (SimulationOptions::external_groups) and u has one command per robot. A step of an external
+  // group without its commands fails with RunError.
+  void set_commands(int group, std::span<const Vec3> u);
+  bool external(int group) const;
   // Perceives the final state and hands it to the observers (once, after the last step).
   void finish();
   // The command source's start (e.g. waits for every robot's node) and stop (tells them to end).
@@ -108,6 +122,7 @@ class Simulation {
   void perceive();
   void build_clique(int i);
   void command();
+  void take_external_commands();
   void integrate();
   void notify(const StepView& view);
 
@@ -121,6 +136,7 @@ class Simulation {
   std::unique_ptr<StepObserver> budget_;
   std::vector<StepObserver*> observers_;
   int64_t step_ = 0;
+  int64_t perceived_step_ = -1;  // the step the last prepare_step() perceived for
   uint64_t snapshot_ = 0;  // counts perceptions; Observation::snapshot when sensing is exact
 
   std::vector<RobotState> states_, next_states_;
@@ -130,6 +146,11 @@ class Simulation {
   std::vector<std::string> errors_;
   std::vector<Agent> agents_;                // every robot as the controllers see it
   std::vector<std::vector<Agent>> cliques_;  // robot i's clique, reused every step
+  // External groups: per group whether it is one and the step its commands were set for (-1:
+  // none), per robot the commands set.
+  std::vector<uint8_t> external_group_;
+  std::vector<int64_t> external_set_for_;
+  std::vector<Vec3> external_u_;
 };
 
 }  // namespace gibbsflock

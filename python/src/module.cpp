@@ -1,0 +1,112 @@
+// The extension module gibbsflock._core: the errors, the shared registry and
+// plugins(); the scene, run and simulation bindings are in their own files.
+#include <dlfcn.h>
+#include <pybind11/stl.h>
+
+#include <filesystem>
+#include <mutex>
+
+#include "core.hpp"
+#include "gibbsflock/batch.hpp"
+#include "gibbsflock/errors.hpp"
+#include "gibbsflock/params.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gibbsflock::python {
+
+namespace {
+
+// The folder of this extension module (dladdr on one of its own symbols): its `plugins`
+// folder holds the plugins that only make sense from Python.
+std::string module_plugin_dir() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&module_plugin_dir), &info) == 0 || info.dli_fname == nullptr) return "";
+  return (fs::path(info.dli_fname).parent_path() / "plugins").string();
+}
+
+py::list parameter_list(const std::vector<ParamSpec>& specs) {
+  py::list out;
+  for (const ParamSpec& s : specs) {
+    py::dict d;
+    d["name"] = s.name;
+    d["type"] = to_string(s.type);
+    d["default"] = s.default_str();
+    d["unit"] = s.unit;
+    d["doc"] = s.doc;
+    if (!s.fields.empty()) d["fields"] = parameter_list(s.fields);
+    out.append(d);
+  }
+  return out;
+}
+
+// Every plugin found, as `gibbsflock plugins` lists them.
+py::list plugin_list() {
+  py::list out;
+  for (const PluginInfo* p : shared_registry().all()) {
+    py::dict d;
+    d["kind"] = p->kind;
+    d["type"] = p->type;
+    d["summary"] = p->summary;
+    d["library"] = p->library_path;
+    d["parameters"] = parameter_list(p->parameters);
+    out.append(d);
+  }
+  return out;
+}
+
+// C++ errors become the module's exceptions with the message the command line prints
+// after "error: ".
+void register_errors(py::module_& m) {
+  static py::exception<std::runtime_error> base(m, "Error");
+  static py::exception<ConfigError> config(m, "ConfigError", base.ptr());
+  static py::exception<PluginLoadError> plugin(m, "PluginError", base.ptr());
+  static py::exception<RunError> run(m, "RunError", base.ptr());
+  static py::exception<OutputError> output(m, "OutputError", base.ptr());
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ConfigError& e) {
+      config(e.what());
+    } catch (const PluginLoadError& e) {
+      plugin(e.what());
+    } catch (const RunError& e) {
+      run(e.what());
+    } catch (const RunErrorInBatch& e) {
+      run(e.what());
+    } catch (const OutputError& e) {
+      output(e.what());
+    } catch (const RunInterrupted& e) {
+      PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+    }
+  });
+}
+
+}  // namespace
+
+Registry& shared_registry() {
+  static std::once_flag once;
+  static Registry registry;
+  std::call_once(once, [] {
+    std::vector<std::string> dirs = Registry::default_search_path({});
+    const std::string own = module_plugin_dir();
+    if (!own.empty() && fs::is_directory(own)) dirs.push_back(own);
+    registry.load_directories(dirs);
+  });
+  return registry;
+}
+
+}  // namespace gibbsflock::python
+
+PYBIND11_MODULE(_core, m) {
+  using namespace gibbsflock::python;
+  m.doc() = "gibbsflock's compiled core: scenes, runs and stepping (see the package gibbsflock)";
+  register_errors(m);
+  m.def("plugins", &plugin_list, "every plugin found: kind, type, summary, library and parameters");
+  m.def(
+      "plugin_directories", [] { return shared_registry().searched_directories(); },
+      "the folders searched for plugins, in order");
+  bind_scene(m);
+  bind_run(m);
+  bind_simulation(m);
+}
