@@ -14,8 +14,11 @@ set_target_properties(gibbsflock_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUT
 configure_file(gibbsflock/__init__.py ${package_dir}/__init__.py COPYONLY)
 
 # Plugins that only make sense from Python live in the package, where the command line does not look.
+# (The `python` energy uses the interpreter of the process that loads it: it does not link libpython.)
 gibbsflock_add_plugin(external plugins/external.cpp OUTPUT_DIR ${package_dir}/plugins)
-add_custom_target(gibbsflock_python_package ALL DEPENDS gibbsflock_python gibbsflock_external)
+gibbsflock_add_plugin(python_energy plugins/python_energy.cpp OUTPUT_DIR ${package_dir}/plugins LIBS pybind11::module)
+set(package_plugins gibbsflock_external gibbsflock_python_energy)
+add_custom_target(gibbsflock_python_package ALL DEPENDS gibbsflock_python ${package_plugins})
 
 # Installed beside the package's Python: Debian's /usr/bin/python3 reads lib/python3/dist-packages
 # under /usr and lib/python3.X/dist-packages under /usr/local (or any other prefix: PYTHONPATH).
@@ -29,10 +32,10 @@ set(GIBBSFLOCK_PYTHON_INSTALL_DIR ${python_default_dir} CACHE STRING
 set(install_package ${GIBBSFLOCK_PYTHON_INSTALL_DIR}/gibbsflock)
 file(RELATIVE_PATH package_to_lib ${CMAKE_INSTALL_PREFIX}/${install_package} ${CMAKE_INSTALL_FULL_LIBDIR})
 set_target_properties(gibbsflock_python PROPERTIES INSTALL_RPATH "$ORIGIN/${package_to_lib}")
-set_target_properties(gibbsflock_external PROPERTIES INSTALL_RPATH "$ORIGIN/../${package_to_lib}")
+set_target_properties(${package_plugins} PROPERTIES INSTALL_RPATH "$ORIGIN/../${package_to_lib}")
 install(TARGETS gibbsflock_python LIBRARY DESTINATION ${install_package})
 install(FILES gibbsflock/__init__.py DESTINATION ${install_package})
-install(TARGETS gibbsflock_external LIBRARY DESTINATION ${install_package}/plugins)
+install(TARGETS ${package_plugins} LIBRARY DESTINATION ${install_package}/plugins)
 
 # The pytest files (python/tests/test_*.py), one ctest test each, with Debian's Python.
 if(GIBBSFLOCK_BUILD_TESTS)

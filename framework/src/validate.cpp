@@ -237,12 +237,19 @@ Params validate_section(const ConfigNode& node, const std::vector<ParamSpec>& sp
   out.path = path;
   if (!node.is_map() && node.kind != ConfigNode::Kind::Null) type_error(node, path, "a mapping");
   std::vector<std::string> names;
-  for (const auto& s : specs) names.push_back(s.name);
+  const ParamSpec* any_key = nullptr;  // ParamSpec::kAnyKey: every other key is valid
+  for (const auto& s : specs) {
+    if (s.name == ParamSpec::kAnyKey) any_key = &s;
+    else names.push_back(s.name);
+  }
+  std::vector<size_t> extra;  // the keys only any_key takes, in document order
   for (size_t k = 0; k < node.entries.size(); ++k) {
     const std::string& key = node.entries[k].first;
     bool known = false;
-    for (const auto& s : specs) known = known || s.name == key;
-    if (!known) {
+    for (const auto& s : specs) known = known || (s.name == key && s.name != ParamSpec::kAnyKey);
+    if (!known && any_key) {
+      extra.push_back(k);
+    } else if (!known) {
       const std::string hint = nearest_name(key, names);
       std::string msg = "unknown key '" + key + "'";
       if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
@@ -255,6 +262,7 @@ Params validate_section(const ConfigNode& node, const std::vector<ParamSpec>& sp
     }
   }
   for (const auto& spec : specs) {
+    if (&spec == any_key) continue;
     const std::string p = join(path, spec.name);
     if (const ConfigNode* child = node.get(spec.name)) {
       out.items.emplace_back(spec.name, validate_value(*child, spec, reg, p));
@@ -264,6 +272,11 @@ Params validate_section(const ConfigNode& node, const std::vector<ParamSpec>& sp
     } else {
       out.items.emplace_back(spec.name, default_value(spec, reg, p, node.loc));
     }
+  }
+  for (size_t k : extra) {
+    ParamSpec spec = *any_key;
+    spec.name = node.entries[k].first;
+    out.items.emplace_back(spec.name, validate_value(node.entries[k].second, spec, reg, join(path, spec.name)));
   }
   return out;
 }

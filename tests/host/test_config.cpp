@@ -254,3 +254,37 @@ TEST(Config, NestingAndExpansionCaps) {
     EXPECT_NE(std::string(e.what()).find("more than 64 MiB of text"), std::string::npos) << e.what();
   }
 }
+
+// ParamSpec::kAnyKey: a declaration that takes every key the others do not name.
+TEST(Config, AnyKeyDeclarationTakesTheOtherKeysInTheirOrder) {
+  const std::vector<ParamSpec> specs = {
+      ParamSpec::string("module", "", "a name").make_required(),
+      ParamSpec::real(ParamSpec::kAnyKey, 0.0, "", -1e9, 1e9, "any other key: a number"),
+      ParamSpec::positive("gain", 2.0, "", "a declared number"),
+  };
+  const ConfigNode node = parse_yaml_string("{zeta: 3, module: m, alpha: -1.5}", "entry.yaml");
+  const Params p = validate_section(node, specs, gibbsflock::testing::registry(), "term");
+  ASSERT_EQ(p.items.size(), 4u);
+  EXPECT_EQ(p.items[0].first, "module");
+  EXPECT_EQ(p.get_string("module"), "m");
+  EXPECT_EQ(p.items[1].first, "gain");
+  EXPECT_EQ(p.get_double("gain"), 2.0);  // the declared default
+  EXPECT_EQ(p.items[2].first, "zeta");   // then the others, as written
+  EXPECT_EQ(p.get_double("zeta"), 3.0);
+  EXPECT_EQ(p.items[3].first, "alpha");
+  EXPECT_EQ(p.get_double("alpha"), -1.5);
+  // Each is validated as the declaration says, and named by its own path.
+  try {
+    validate_section(parse_yaml_string("{module: m, beta: high}", "entry.yaml"), specs,
+                     gibbsflock::testing::registry(), "term");
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "term.beta");
+  }
+  EXPECT_THROW(validate_section(parse_yaml_string("{module: m, beta: 2e9}", "entry.yaml"), specs,
+                                gibbsflock::testing::registry(), "term"),
+               ConfigError);
+  // Without it, an unknown key is refused as before.
+  const std::vector<ParamSpec> closed = {specs[0], specs[2]};
+  EXPECT_THROW(validate_section(node, closed, gibbsflock::testing::registry(), "term"), ConfigError);
+}

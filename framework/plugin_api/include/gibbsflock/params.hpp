@@ -87,6 +87,11 @@ struct Value {
 };
 
 struct ParamSpec {
+  // A declaration with this name takes every key the other declarations do not name, each
+  // validated as it says (e.g. any number, for a term whose parameters its own code defines);
+  // their values follow the declared ones, in the order written. It has no default.
+  static constexpr const char* kAnyKey = "*";
+
   std::string name;
   ParamType type = ParamType::Double;
   std::string unit;   // "" for dimensionless
