@@ -31,6 +31,11 @@ set(GIBBSFLOCK_PYTHON_INSTALL_DIR ${python_default_dir} CACHE STRING
   "where the Python package gibbsflock is installed, relative to the prefix")
 set(install_package ${GIBBSFLOCK_PYTHON_INSTALL_DIR}/gibbsflock)
 file(RELATIVE_PATH package_to_lib ${CMAKE_INSTALL_PREFIX}/${install_package} ${CMAKE_INSTALL_FULL_LIBDIR})
+# A relocated install finds its plugins from the package, as the command line from its executable.
+file(RELATIVE_PATH package_to_plugins ${CMAKE_INSTALL_PREFIX}/${install_package} ${GIBBSFLOCK_PLUGIN_INSTALL_DIR})
+target_compile_definitions(gibbsflock_python PRIVATE
+  GIBBSFLOCK_PACKAGE_TO_PLUGINS="${package_to_plugins}"
+  GIBBSFLOCK_BUILD_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}")
 set_target_properties(gibbsflock_python PROPERTIES INSTALL_RPATH "$ORIGIN/${package_to_lib}")
 set_target_properties(${package_plugins} PROPERTIES INSTALL_RPATH "$ORIGIN/../${package_to_lib}")
 install(TARGETS gibbsflock_python LIBRARY DESTINATION ${install_package})

@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <mutex>
 
@@ -17,12 +18,28 @@ namespace gibbsflock::python {
 
 namespace {
 
-// The folder of this extension module (dladdr on one of its own symbols): its `plugins`
-// folder holds the plugins that only make sense from Python.
-std::string module_plugin_dir() {
+// The folder of this extension module (dladdr on one of its own symbols), "" if unknown.
+fs::path module_dir() {
   Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&module_plugin_dir), &info) == 0 || info.dli_fname == nullptr) return "";
-  return (fs::path(info.dli_fname).parent_path() / "plugins").string();
+  if (dladdr(reinterpret_cast<void*>(&module_dir), &info) == 0 || info.dli_fname == nullptr) return {};
+  return fs::path(info.dli_fname).parent_path();
+}
+
+// The command line's search path (registry.hpp) with the module in place of the executable: a
+// relocated install's plugin folder, found from the package, before the build tree's; then the
+// package's own `plugins` folder (the plugins that only make sense from Python).
+std::vector<std::string> plugin_search_path() {
+  std::vector<std::string> dirs = Registry::default_search_path({});
+  const fs::path here = module_dir();
+  if (here.empty()) return dirs;
+  std::error_code ec;
+  const fs::path relocated = (here / GIBBSFLOCK_PACKAGE_TO_PLUGINS).lexically_normal();
+  if (fs::is_directory(relocated, ec) && std::find(dirs.begin(), dirs.end(), relocated.string()) == dirs.end()) {
+    auto build = std::find(dirs.begin(), dirs.end(), fs::path(GIBBSFLOCK_BUILD_PLUGIN_DIR).lexically_normal().string());
+    dirs.insert(build, relocated.string());
+  }
+  if (fs::is_directory(here / "plugins", ec)) dirs.push_back((here / "plugins").string());
+  return dirs;
 }
 
 py::list parameter_list(const std::vector<ParamSpec>& specs) {
@@ -40,10 +57,18 @@ py::list parameter_list(const std::vector<ParamSpec>& specs) {
   return out;
 }
 
-// Every plugin found, as `gibbsflock plugins` lists them.
+// Every plugin found, as `gibbsflock plugins` lists them. Copied under the registry's lock with
+// the GIL released (a simulation being built may hold the lock and wait for the GIL).
 py::list plugin_list() {
+  std::vector<PluginInfo> infos;
+  {
+    py::gil_scoped_release nogil;
+    Registry& registry = shared_registry();
+    std::shared_lock lock(registry_mutex());
+    for (const PluginInfo* p : registry.all()) infos.push_back(*p);
+  }
   py::list out;
-  for (const PluginInfo* p : shared_registry().all()) {
+  for (const PluginInfo* p = infos.data(); p != infos.data() + infos.size(); ++p) {
     py::dict d;
     d["kind"] = p->kind;
     d["type"] = p->type;
@@ -87,12 +112,7 @@ void register_errors(py::module_& m) {
 Registry& shared_registry() {
   static std::once_flag once;
   static Registry registry;
-  std::call_once(once, [] {
-    std::vector<std::string> dirs = Registry::default_search_path({});
-    const std::string own = module_plugin_dir();
-    if (!own.empty() && fs::is_directory(own)) dirs.push_back(own);
-    registry.load_directories(dirs);
-  });
+  std::call_once(once, [] { registry.load_directories(plugin_search_path()); });
   return registry;
 }
 
@@ -104,7 +124,11 @@ PYBIND11_MODULE(_core, m) {
   register_errors(m);
   m.def("plugins", &plugin_list, "every plugin found: kind, type, summary, library and parameters");
   m.def(
-      "plugin_directories", [] { return shared_registry().searched_directories(); },
+      "plugin_directories",
+      [] {
+        py::gil_scoped_release nogil;
+        return shared_registry().searched_directories();
+      },
       "the folders searched for plugins, in order");
   bind_scene(m);
   bind_run(m);

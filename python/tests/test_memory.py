@@ -22,3 +22,19 @@ def test_a_thousand_runs_keep_the_memory(short_scene):
     some_runs(1000)
     grown = rss_kib() - before
     assert grown < 4 * 1024, f"1000 runs grew the resident memory by {grown} KiB"
+
+
+def test_a_thousand_simulations_keep_the_memory(short_scene):
+    scene = gibbsflock.load_scene(short_scene(duration=0.25))
+    def some_simulations(n):
+        for _ in range(n):
+            sim = gibbsflock.Simulation(scene)
+            sim.observation(0)
+            sim.step(5)
+            assert sim.state()[0].shape == (5, 3)
+            assert sim.metrics()["steps"] == 5
+    some_simulations(50)
+    before = rss_kib()
+    some_simulations(1000)
+    grown = rss_kib() - before
+    assert grown < 4 * 1024, f"1000 simulations grew the resident memory by {grown} KiB"
