@@ -156,3 +156,16 @@ def test_ctrl_c_ends_a_run_as_it_ends_the_command_lines(tmp_path):
     status = json.loads((tmp_path / "out" / "status.json").read_text())
     assert status["status"] == "interrupted" and status["step"] % 64 == 1
     assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_compare_with_a_folder_writes_the_command_lines_files(short_scene, tmp_path):
+    scene = gibbsflock.load_scene(short_scene())
+    ours = gibbsflock.compare(scene, "apf_heuristic", seeds=[3], out=tmp_path / "cmp")
+    written = json.loads((tmp_path / "cmp" / "comparison.json").read_text())
+    assert (tmp_path / "cmp" / "comparison.md").exists()
+    assert (tmp_path / "cmp" / "apf_heuristic-seed3" / "trajectory.csv").exists()
+    run = written["results"]["apf_heuristic"]["runs"][0]
+    assert run["dir"] == ours["results"]["apf_heuristic"]["runs"][0]["dir"] == "apf_heuristic-seed3"
+    assert run["r_dev"] == ours["results"]["apf_heuristic"]["runs"][0]["r_dev"]
+    with pytest.raises(gibbsflock.OutputError, match="already exists"):
+        gibbsflock.compare(scene, "apf_heuristic", seeds=[3], out=tmp_path / "cmp")
