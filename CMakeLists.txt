@@ -113,7 +113,13 @@ endif()
 # The Python module (python/): on when pybind11 (pybind11-dev) and the development files of
 # Debian's /usr/bin/python3 (python3-dev) are found; never under the sanitizers or the fuzzers
 # (an instrumented module cannot be loaded into an uninstrumented interpreter).
-set(GIBBSFLOCK_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
+# Debian's interpreter, not whichever python3 comes first on PATH (-DPython_EXECUTABLE=... is honoured too).
+if(DEFINED CACHE{Python_EXECUTABLE})
+  set(gibbsflock_python_default $CACHE{Python_EXECUTABLE})
+else()
+  set(gibbsflock_python_default /usr/bin/python3)
+endif()
+set(GIBBSFLOCK_PYTHON_EXECUTABLE ${gibbsflock_python_default} CACHE FILEPATH "the Python the module is built for")
 set(gibbsflock_python_why "")
 if(GIBBSFLOCK_SANITIZE OR GIBBSFLOCK_FUZZ)
   set(gibbsflock_python_why "a sanitizer or fuzzer build")
