@@ -20,7 +20,8 @@ std::vector<uint8_t> external_groups(const SceneRuntime& scene, const std::vecto
   for (const std::string& name : names) {
     size_t g = 0;
     while (g < scene.groups().size() && scene.groups()[g].name != name) ++g;
-    if (g == scene.groups().size()) throw std::invalid_argument("Simulation: no group '" + name + "' for external commands");
+    if (g == scene.groups().size())
+      throw std::invalid_argument("Simulation: no group '" + name + "' for external commands");
     out[g] = 1;
   }
   return out;
@@ -39,9 +40,8 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const
     throw std::invalid_argument("Simulation: external groups go with the in-process controllers only");
   external_group_ = external_groups(*scene_, options.external_groups);
   external_set_for_.assign(external_group_.size(), -1);
-  std::vector<uint8_t> external_robot(static_cast<size_t>(robot_count()), 0);
-  for (int i = 0; i < robot_count(); ++i)
-    external_robot[static_cast<size_t>(i)] = external_group_[static_cast<size_t>(scene_->robot_group()[static_cast<size_t>(i)])];
+  std::vector<uint8_t> external_robot;
+  for (const int g : scene_->robot_group()) external_robot.push_back(external_group_[static_cast<size_t>(g)]);
   if (transport_) commands_ = std::make_unique<TransportCommands>(*transport_);
   else if (options.commands == CommandSourceKind::kNodes)
     commands_ = std::make_unique<RobotNodeCommands>(scene, registry, robot_count(), loop_);
@@ -167,7 +167,8 @@ void Simulation::command() {
 }
 
 bool Simulation::external(int group) const {
-  return group >= 0 && static_cast<size_t>(group) < external_group_.size() && external_group_[static_cast<size_t>(group)];
+  const size_t g = static_cast<size_t>(group);
+  return group >= 0 && g < external_group_.size() && external_group_[g];
 }
 
 void Simulation::set_commands(int group, std::span<const Vec3> u) {

@@ -158,10 +158,12 @@ class PythonEnergy final : public Energy {
   Result checked(const py::object& answer, int ndim, Eigen::Index rows, Eigen::Index cols, const char* method) const {
     const Result r = Result::ensure(answer);
     const bool shape_ok = r && r.ndim() == ndim && r.shape(0) == rows && (ndim == 1 || r.shape(1) == cols);
-    if (!shape_ok)
-      throw std::runtime_error(std::string(method) + "() returned " + std::string(py::str(py::repr(answer))).substr(0, 80) +
-                               ", not " + (ndim == 1 ? "an array of " + std::to_string(rows) + " numbers"
-                                                     : "a (" + std::to_string(rows) + ", " + std::to_string(cols) + ") array"));
+    if (!shape_ok) {
+      const std::string wanted = ndim == 1 ? "an array of " + std::to_string(rows) + " numbers"
+                                           : "a (" + std::to_string(rows) + ", " + std::to_string(cols) + ") array";
+      const std::string got = std::string(py::str(py::repr(answer))).substr(0, 80);
+      throw std::runtime_error(std::string(method) + "() returned " + got + ", not " + wanted);
+    }
     const double* d = r.data();
     for (py::ssize_t k = 0; k < r.size(); ++k)
       if (!std::isfinite(d[k])) throw std::runtime_error(std::string(method) + "() returned a non-finite energy");

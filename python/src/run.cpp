@@ -102,8 +102,9 @@ py::list compare_binding(const ScenePtr& s, const std::vector<std::string>& cont
     in.results = std::vector<std::vector<RunResult>>(controllers.size());
     in.dirs = std::vector<std::vector<std::string>>(controllers.size());
     for (size_t k = 0; k < results.size(); ++k) {
-      in.results[k / seeds.size()].push_back(results[k]);
-      in.dirs[k / seeds.size()].push_back(controllers[k / seeds.size()] + "-seed" + std::to_string(seeds[k % seeds.size()]));
+      const size_t c = k / seeds.size();
+      in.results[c].push_back(results[k]);
+      in.dirs[c].push_back(controllers[c] + "-seed" + std::to_string(seeds[k % seeds.size()]));
     }
     if (!out.empty()) write_comparison(out, in);
   }
@@ -155,13 +156,17 @@ py::dict trajectory_dict(std::shared_ptr<RunResult> result, const LoadedScene& s
                                               reinterpret_cast<const char*>(probe.p.data()));
   const double* states = tr.states.empty() ? nullptr : tr.states.front().p.data();
   py::dict d;
-  py::array_t<double> t({static_cast<py::ssize_t>(steps)}, {static_cast<py::ssize_t>(sizeof(double))}, tr.t.data(), owner);
+  const py::ssize_t rows = static_cast<py::ssize_t>(steps), stride = static_cast<py::ssize_t>(sizeof(double));
+  py::array_t<double> t({rows}, {stride}, tr.t.data(), owner);
   t.attr("setflags")(py::arg("write") = false);
   d["t"] = t;
+  const double* velocities = states ? states + v_offset / sizeof(double) : nullptr;
+  const double* u_cmd = tr.u_cmd.empty() ? nullptr : tr.u_cmd.front().data();
+  const double* u_applied = tr.u_applied.empty() ? nullptr : tr.u_applied.front().data();
   d["p"] = view3(states, steps, robots, state_row, sizeof(RobotState), owner);
-  d["v"] = view3(states ? states + v_offset / sizeof(double) : nullptr, steps, robots, state_row, sizeof(RobotState), owner);
-  d["u_cmd"] = view3(tr.u_cmd.empty() ? nullptr : tr.u_cmd.front().data(), steps, robots, vec_row, sizeof(Vec3), owner);
-  d["u"] = view3(tr.u_applied.empty() ? nullptr : tr.u_applied.front().data(), steps, robots, vec_row, sizeof(Vec3), owner);
+  d["v"] = view3(velocities, steps, robots, state_row, sizeof(RobotState), owner);
+  d["u_cmd"] = view3(u_cmd, steps, robots, vec_row, sizeof(Vec3), owner);
+  d["u"] = view3(u_applied, steps, robots, vec_row, sizeof(Vec3), owner);
   py::list groups;
   for (const Params& g : scene.params.get_records("groups"))
     for (int64_t k = 0; k < g.get_int("count"); ++k) groups.append(g.get_string("name"));

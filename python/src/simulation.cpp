@@ -125,7 +125,8 @@ class PySimulation {
     }
     std::string names;
     for (const auto& g : groups) names += (names.empty() ? "" : ", ") + g.name;
-    throw ConfigError(SourceLoc{"set_commands", 0, 0}, "", "no group " + std::string(py::str(group)) + " (the scene's: " + names + ")");
+    throw ConfigError(SourceLoc{"set_commands", 0, 0}, "",
+                      "no group " + std::string(py::str(group)) + " (the scene's: " + names + ")");
   }
 
   ScenePtr scene_;
