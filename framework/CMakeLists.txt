@@ -8,6 +8,8 @@ add_library(gibbsflock SHARED
   src/config_tree.cpp
   src/validate.cpp
   src/registry.cpp
+  src/sha256.cpp
+  src/provenance.cpp
   src/scene.cpp
   src/world.cpp
   src/scene_runtime.cpp
@@ -34,6 +36,7 @@ target_include_directories(gibbsflock PUBLIC
 target_link_libraries(gibbsflock PUBLIC gibbsflock::plugin_api Eigen3::Eigen Threads::Threads
   PRIVATE fcl yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(gibbsflock PRIVATE
+  GIBBSFLOCK_BUILD_ROOT="${CMAKE_BINARY_DIR}"
   GIBBSFLOCK_BUILD_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
   GIBBSFLOCK_INSTALL_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_INSTALL_DIR}"
   GIBBSFLOCK_SOURCE_PRESET_DIR="${PROJECT_SOURCE_DIR}/scenarios/controllers"

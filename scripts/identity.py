@@ -2,7 +2,9 @@
 """Byte-identity list: every shipped scene x every shipped preset, seeds 1-2,
 1 and 2 threads, and DDS lockstep on doors. Records the SHA-256 of each run's
 trajectory.csv and of its metrics.json without the timing fields (and without
-the transport's wall-clock figures: its counters are compared), so that two
+the transport's wall-clock figures: its counters are compared; and without the
+`provenance` block, whose library paths differ between build trees and whose
+hashes differ between builds by definition), so that two
 builds (before and after a refactor) can be compared run by run; record both
 with the same version of this script.
 
@@ -28,8 +30,10 @@ SEEDS = (1, 2)
 THREADS = (1, 2)
 # Wall-clock figures: everything else in metrics.json is deterministic.
 TIMING_KEYS = {"timing", "reference_build_seconds"}
-# Added within results schema 1 (the core redesign; the scaled success rule); absent from older results.
-ADDED_KEYS = {"schema", "goal_tolerance"}
+# Added within results schema 1 (the core redesign; the scaled success rule; the plugins' provenance);
+# absent from older results. `provenance` names each plugin's library path and SHA-256, which differ
+# between the two builds compared by construction.
+ADDED_KEYS = {"schema", "goal_tolerance", "provenance"}
 # The transport block's wall-clock figures, at any depth (its per_robot entries and their node blocks too),
 # and every key ending in _rate_hz. In lockstep the rest is deterministic and compared: the settings, the
 # counters of ticks, states and commands, braked robot-steps, timeouts, lost nodes, the states the nodes

@@ -12,10 +12,26 @@
 
 #include "gibbsflock/config.hpp"
 #include "gibbsflock/energy.hpp"
+#include "gibbsflock/sha256.hpp"
 
 namespace fs = std::filesystem;
 
 namespace gibbsflock {
+
+namespace {
+// True when `file` lies in `folder` or below it (both resolved: symlinks, "..").
+bool inside_folder(const fs::path& file, const fs::path& folder) {
+  std::error_code ec;
+  const fs::path f = fs::weakly_canonical(file, ec);
+  if (ec) return false;
+  const fs::path d = fs::weakly_canonical(folder, ec);
+  if (ec || d.empty()) return false;
+  const fs::path rel = f.lexically_relative(d);
+  return !rel.empty() && *rel.begin() != "..";
+}
+
+const char* article(const std::string& word) { return word.find_first_of("aeiou") == 0 ? "an" : "a"; }
+}  // namespace
 
 std::vector<std::string> Registry::default_search_path(const std::vector<std::string>& explicit_paths) {
   std::vector<std::string> dirs = explicit_paths;
@@ -30,14 +46,16 @@ std::vector<std::string> Registry::default_search_path(const std::vector<std::st
       start = colon + 1;
     }
   }
-  // Beside the running executable (a relocated install), then the build tree, then the install prefix.
+  // Beside the running executable (a relocated install), then the build tree (only for an
+  // executable of that build tree: an installed copy must not pick up the builder's stale
+  // plugins), then the install prefix.
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const fs::path rel = exe.parent_path().parent_path() / GIBBSFLOCK_LIBDIR_NAME / "gibbsflock" / "plugins";
     if (fs::is_directory(rel, ec)) dirs.push_back(rel.lexically_normal().string());
   }
-  dirs.emplace_back(GIBBSFLOCK_BUILD_PLUGIN_DIR);
+  if (!ec && inside_folder(exe, GIBBSFLOCK_BUILD_ROOT)) dirs.emplace_back(GIBBSFLOCK_BUILD_PLUGIN_DIR);
   dirs.emplace_back(GIBBSFLOCK_INSTALL_PLUGIN_DIR);
   // The same folder twice would only be searched twice.
   std::vector<std::string> unique;
@@ -163,10 +181,15 @@ void Registry::load_library(const std::string& path) {
   if (m->manifest_size != sizeof(Manifest) || m->entry_size != sizeof(FactoryEntry))
     throw PluginLoadError("plugin library " + path + " was built with a different manifest layout; rebuild it");
   const char* fp = m->fingerprint ? m->fingerprint : "";
-  if (std::strcmp(fp, GIBBSFLOCK_BUILD_FINGERPRINT) != 0)
-    throw PluginLoadError("plugin library " + path + " was built differently (" + fp + ") from this host (" +
-                          GIBBSFLOCK_BUILD_FINGERPRINT + "); rebuild it with the same compiler and flags");
+  if (std::strcmp(fp, GIBBSFLOCK_BUILD_FINGERPRINT) != 0) {
+    const std::string why = "plugin library " + path + " was built differently (" + fp + ") from this host (" +
+                            GIBBSFLOCK_BUILD_FINGERPRINT +
+                            "); rebuild it with the same compiler (family and major version) and flags as gibbsflock";
+    remember_refused_types(*m, why);
+    throw PluginLoadError(why);
+  }
   // Check the whole manifest before registering any of it.
+  const std::string sha256 = sha256_file_hex(real.string());  // what was loaded, for the results' provenance
   std::vector<PluginInfo> infos;
   for (uint32_t k = 0; k < m->count; ++k) {
     const FactoryEntry& e = m->entries[k];
@@ -177,6 +200,9 @@ void Registry::load_library(const std::string& path) {
     info.type = e.type;
     info.summary = e.summary ? e.summary : "";
     info.library_path = path;
+    info.sha256 = sha256;
+    info.fingerprint = fp;
+    info.abi_version = m->abi_version;
     info.parameters = declarations(e, path);
     info.entry = &e;
     info.library = lib;
@@ -208,13 +234,38 @@ std::vector<std::string> Registry::types_of(const std::string& kind) const {
   return out;
 }
 
+// A refused library's manifest has this host's layout (only its fingerprint differs), so its
+// entries' kind and type can still be read; nothing else of it is touched.
+void Registry::remember_refused_types(const Manifest& m, const std::string& why) {
+  for (uint32_t k = 0; k < m.count && m.entries; ++k)
+    if (m.entries[k].kind && m.entries[k].type) refused_[{m.entries[k].kind, m.entries[k].type}] = why;
+}
+
+// Why the library that would supply (kind, type) was not loaded: recorded from its manifest, or
+// guessed from its file name (libgibbsflock_TYPE.so, as gibbsflock_add_plugin names it). Empty if none.
+std::string Registry::refusal_for(const std::string& kind, const std::string& type) const {
+  if (auto it = refused_.find({kind, type}); it != refused_.end()) return it->second;
+  for (const auto& [lib, why] : failures_)
+    if (fs::path(lib).filename() == "libgibbsflock_" + type + ".so") return why;
+  return {};
+}
+
 const PluginInfo& Registry::require(const std::string& kind, const std::string& type, const SourceLoc& loc,
                                     const std::string& path) const {
   if (const PluginInfo* p = find(kind, type)) return *p;
+  const std::string where = ConfigError(loc, path, "").what();
+  if (const std::string why = refusal_for(kind, type); !why.empty())
+    throw PluginLoadError(where + kind + " type '" + type + "' is in a plugin library that could not be loaded: " + why);
   const auto known = types_of(kind);
-  std::string msg = "unknown " + kind + " plugin type '" + type + "'";
-  const std::string hint = nearest_name(type, known);
-  if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
+  std::string msg;
+  for (const auto& [key, info] : plugins_)
+    if (key.second == type) msg = "'" + type + "' is " + article(key.first) + " " + key.first + " plugin, not " +
+                                  article(kind) + " " + kind + ".";
+  if (msg.empty()) {
+    msg = "Unknown " + kind + " plugin type '" + type + "'.";
+    const std::string hint = nearest_name(type, known);
+    if (!hint.empty()) msg += " Did you mean '" + hint + "'?";
+  }
   msg += " Known " + kind + " types: ";
   if (known.empty()) msg += "(none found)";
   for (size_t k = 0; k < known.size(); ++k) msg += (k ? ", " : "") + known[k];

@@ -317,6 +317,11 @@ const auto run_fields = [](auto& io, auto& m) {
   io("scene", m.scene, "seed", m.seed, "dt", m.dt, "steps", m.steps, "simulated_time", m.simulated_time);
 };
 
+const auto provenance_fields = [](auto& io, auto& p) {
+  io("kind", p.kind, "type", p.type, "library", p.library, "sha256", p.sha256, "abi", p.abi, "fingerprint",
+     p.fingerprint);
+};
+
 json collisions_json(const RunMetrics& m) {
   json col;
   for (const RuleResult& r : m.collisions) {
@@ -369,6 +374,7 @@ std::string to_json(const RunMetrics& m) {
   if (m.sensing) j["sensing"] = sensing_json(*m.sensing, m.dt);
   j["timing"] = timing_json(m.timing);
   if (m.transport) j["transport"] = transport_json(*m.transport);
+  if (!m.plugins.empty()) Writer{j["provenance"]}("plugins", each(m.plugins, provenance_fields));
   ordered_json out(j);
   ordered_json& groups = out["groups"];
   for (const GroupResult& g : m.groups) groups[g.name] = ordered_json(object_of(g, group_fields));
@@ -426,6 +432,7 @@ void rest_of(const ordered_json& j, RunMetrics& m) {
   m.controller_stats = result_of<ControllerStats>(j.at("controller_stats"), controller_fields);
   timing_of(j.at("timing"), m.timing);
   if (j.contains("transport")) m.transport = transport_of(j.at("transport"));
+  if (j.contains("provenance")) Reader{j.at("provenance")}("plugins", each(m.plugins, provenance_fields));
 }
 
 }  // namespace

@@ -232,7 +232,7 @@ void stop_commands(Simulation& sim) noexcept {
 }
 
 // The steps, then the metrics; the in-memory sink and the caller's observers are attached here.
-void fly(Simulation& sim, const RunOptions& options, RunResult& r) {
+void fly(Simulation& sim, const RunOptions& options, const std::vector<PluginProvenance>& plugins, RunResult& r) {
   std::optional<MemoryRecorder> memory;
   if (options.keep_trajectory) {
     memory.emplace(r.trajectory, sim.robot_count(), sim.scene().settings().record_every, sim.total_steps());
@@ -249,6 +249,7 @@ void fly(Simulation& sim, const RunOptions& options, RunResult& r) {
   sim.stop_commands();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.metrics = sim.metrics().result(sim, wall);
+  r.metrics.plugins = plugins;
   r.metrics_json = to_json(r.metrics);
   r.success = r.metrics.success;
 }
@@ -272,7 +273,7 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
   RunResult r;
   r.out_dir = options.out_dir;
   try {
-    fly(sim, options, r);
+    fly(sim, options, scene.plugins, r);
     if (folder) folder->complete(r);
   } catch (const RunInterruptedAt& e) {
     stop_commands(sim);

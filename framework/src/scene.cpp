@@ -301,6 +301,7 @@ LoadedScene finish(ConfigNode tree, const std::string& file, const std::string& 
   load_declared_libraries(tree, dir, registry, options.allow_libraries);
   out.params = validate_section(tree, scene_schema(), registry, "");
   check_scene(out.params, dir, registry);
+  out.plugins = plugin_provenance(out.params, registry);
   out.tree = std::move(tree);
   return out;
 }
@@ -347,7 +348,7 @@ std::string effective_config_yaml(const LoadedScene& scene) {
       seen.push_back(p);
       header += "# preset: " + p + "\n";
     }
-  return header + emit_params_yaml(scene.params);
+  return header + provenance_comments(scene.plugins) + emit_params_yaml(scene.params);
 }
 
 }  // namespace gibbsflock

@@ -1,8 +1,6 @@
 # args: run {scene} --out {tmp}/out --quiet
 # exit: 2
-# expect: unknown obstacle plugin type 'door_wall'
-# expect: did you mean 'door_walls'
-# expect: Known obstacle types
+# expect: Unknown obstacle plugin type 'door_wall'. Did you mean 'door_walls'? Known obstacle types: 
 # absent: {tmp}/out/metrics.json
 name: mini
 seed: 1

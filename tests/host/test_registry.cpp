@@ -7,6 +7,7 @@
 
 #include "gibbsflock/config.hpp"
 #include "gibbsflock/registry.hpp"
+#include "gibbsflock/sha256.hpp"
 #include "support/plugin_test.hpp"
 
 namespace fs = std::filesystem;
@@ -101,11 +102,89 @@ TEST(Registry, UnknownTypeListsKnownOnes) {
   } catch (const ConfigError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("scene.yaml:12:7"), std::string::npos) << m;
-    EXPECT_NE(m.find("unknown energy plugin type 'inter_robto'"), std::string::npos) << m;
-    EXPECT_NE(m.find("did you mean 'inter_robot'"), std::string::npos) << m;
+    // Separate sentences: the type, the hint, the known types.
+    EXPECT_NE(m.find("Unknown energy plugin type 'inter_robto'. Did you mean 'inter_robot'? Known energy types: "),
+              std::string::npos) << m;
     EXPECT_NE(m.find("goal_position"), std::string::npos) << m;
     EXPECT_NE(m.find("obstacle_direction"), std::string::npos) << m;
   }
+}
+
+TEST(Registry, UnknownTypeWithoutAHintIsItsOwnSentence) {
+  try {
+    gibbsflock::testing::registry().require("energy", "zzzzzzzzzzzz", SourceLoc{"scene.yaml", 3, 1}, "x");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("Unknown energy plugin type 'zzzzzzzzzzzz'. Known energy types: "), std::string::npos) << m;
+    EXPECT_EQ(m.find("Did you mean"), std::string::npos) << m;
+  }
+}
+
+TEST(Registry, TypeOfAnotherKindIsNamedAsSuch) {
+  try {
+    gibbsflock::testing::registry().require("sampler", "inter_robot", SourceLoc{"scene.yaml", 4, 2}, "sampler");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("scene.yaml:4:2: sampler: 'inter_robot' is an energy plugin, not a sampler. Known sampler types: "),
+              std::string::npos) << m;
+    EXPECT_NE(m.find("heuristic_cone"), std::string::npos) << m;
+  }
+}
+
+namespace {
+// A copy of a test plugin library under another file name, in a folder of its own.
+std::string plugin_folder_with(const std::string& library, const std::string& file_name) {
+  const std::string dir = gibbsflock::testing::temp_dir("refused");
+  fs::copy_file(test_plugin(library), dir + "/" + file_name);
+  return dir;
+}
+std::string load_error_of_require(Registry& r, const std::string& kind, const std::string& type) {
+  try {
+    r.require(kind, type, SourceLoc{"scene.yaml", 9, 5}, "groups.a.controller.energies[1]");
+  } catch (const PluginLoadError& e) {
+    return e.what();
+  } catch (const ConfigError& e) {
+    return std::string("ConfigError (exit 2): ") + e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// A library of another compiler found while scanning: asking for one of its types is a plugin
+// load error (exit 3) giving the reason, not an unknown type (exit 2).
+TEST(Registry, TypeOfALibraryBuiltDifferentlyIsALoadError) {
+  Registry r;
+  r.load_directories({plugin_folder_with("wrong_fingerprint", "libgibbsflock_wrong_fingerprint.so")});
+  ASSERT_EQ(r.load_failures().size(), 1u);
+  const std::string err = load_error_of_require(r, "energy", "wrong_fingerprint_energy");
+  EXPECT_EQ(err.find("scene.yaml:9:5: groups.a.controller.energies[1]: energy type 'wrong_fingerprint_energy' is in "
+                     "a plugin library that could not be loaded: plugin library "),
+            0u) << err;
+  EXPECT_NE(err.find("built differently (gcc12;simd=avx512;other)"), std::string::npos) << err;
+  EXPECT_NE(err.find("same compiler"), std::string::npos) << err;
+  // Another type is still unknown.
+  EXPECT_EQ(load_error_of_require(r, "energy", "other").rfind("ConfigError (exit 2): ", 0), 0u);
+}
+
+// A library of another ABI version exposes no entries to read: the file name gibbsflock_add_plugin
+// gives it (libgibbsflock_TYPE.so) names its type.
+TEST(Registry, TypeNamedByARefusedLibraryFileIsALoadError) {
+  Registry r;
+  r.load_directories({plugin_folder_with("wrong_abi", "libgibbsflock_my_term.so")});
+  const std::string err = load_error_of_require(r, "energy", "my_term");
+  EXPECT_NE(err.find("energy type 'my_term' is in a plugin library that could not be loaded"), std::string::npos) << err;
+  EXPECT_NE(err.find("ABI version"), std::string::npos) << err;
+}
+
+TEST(Registry, HashesEachLibraryAsLoaded) {
+  const PluginInfo* p = gibbsflock::testing::registry().find("energy", "inter_robot");
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->sha256, sha256_file_hex(p->library_path));
+  EXPECT_EQ(p->sha256.size(), 64u);
+  EXPECT_EQ(p->abi_version, GIBBSFLOCK_PLUGIN_ABI_VERSION);
+  EXPECT_EQ(p->fingerprint, GIBBSFLOCK_BUILD_FINGERPRINT);
 }
 
 TEST(Registry, ObjectsKeepTheirLibraryLoaded) {

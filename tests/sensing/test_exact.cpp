@@ -25,7 +25,8 @@ LoadedScene doors(const std::vector<std::string>& sets) {
 
 struct RunFiles {
   std::string trajectory;
-  nlohmann::json metrics;
+  nlohmann::json metrics;  // without timing and provenance
+  nlohmann::json plugins;  // provenance.plugins: which libraries flew
 };
 
 RunFiles run(const LoadedScene& s, const std::string& tag) {
@@ -35,7 +36,9 @@ RunFiles run(const LoadedScene& s, const std::string& tag) {
   nlohmann::json m = nlohmann::json::parse(gibbsflock::testing::read_file(opts.out_dir + "/metrics.json"));
   m.erase("timing");
   for (auto& [name, g] : m["groups"].items()) g.erase("reference_build_seconds");
-  return {gibbsflock::testing::read_file(opts.out_dir + "/trajectory.csv"), m};
+  const nlohmann::json plugins = m["provenance"]["plugins"];
+  m.erase("provenance");
+  return {gibbsflock::testing::read_file(opts.out_dir + "/trajectory.csv"), m, plugins};
 }
 }  // namespace
 
@@ -104,6 +107,15 @@ TEST(Exact, NoSectionTypeExactAndZeroNoiseAreTheSameRun) {
   EXPECT_EQ(a.trajectory, c.trajectory);
   EXPECT_EQ(a.metrics, b.metrics);
   EXPECT_EQ(a.metrics, c.metrics);
+  // The same result, but not the same plugins: the provenance says which sensing model flew.
+  EXPECT_EQ(a.plugins, b.plugins);
+  const auto sensing_type = [](const nlohmann::json& plugins) {
+    for (const auto& p : plugins)
+      if (p["kind"] == "sensing") return p["type"].get<std::string>();
+    return std::string("(none)");
+  };
+  EXPECT_EQ(sensing_type(a.plugins), "exact");
+  EXPECT_EQ(sensing_type(c.plugins), "noisy");
   EXPECT_FALSE(a.metrics.contains("sensing"));  // exact: no sensing block, as before
   // The fast path: the group shares clique work (grf_heuristic's share_cliques), which imperfect sensing cannot.
   EXPECT_GT(a.metrics["controller_stats"]["reused_evaluation_share"].get<double>(), 0.0);

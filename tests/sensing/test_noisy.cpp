@@ -325,7 +325,7 @@ TEST(Noisy, UnknownOrMisplacedKeysAreErrors) {
     load(scene("{type: noisey}"));
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("did you mean 'noisy'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("Did you mean 'noisy'?"), std::string::npos) << e.what();
   }
   // The model's own checks are errors of loading the scene, at their key.
   try {

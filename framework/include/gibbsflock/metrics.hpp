@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "gibbsflock/provenance.hpp"
 #include "gibbsflock/sensing.hpp"
 #include "gibbsflock/step.hpp"
 #include "gibbsflock/transport.hpp"
@@ -106,6 +107,7 @@ struct RunMetrics {
   std::optional<SensingResult> sensing;
   TimingResult timing;
   std::optional<TransportStats> transport;  // none: in-process
+  std::vector<PluginProvenance> plugins;    // `provenance.plugins`: the libraries that supplied the plugins
 
   const GroupResult* group(const std::string& name) const;
 };

@@ -21,6 +21,9 @@ struct PluginInfo {
   std::string type;
   std::string summary;
   std::string library_path;
+  std::string sha256;       // of the library file when it was loaded (a run's provenance)
+  std::string fingerprint;  // the library's build fingerprint (equal to the host's, or it was refused)
+  uint32_t abi_version = 0;
   std::vector<ParamSpec> parameters;  // the plugin's, then its kind's (Registry::kind_parameters)
   const FactoryEntry* entry = nullptr;
   std::shared_ptr<const void> library;  // the dlopen handle, shared by every object
@@ -29,8 +32,9 @@ struct PluginInfo {
 class Registry {
  public:
   // Search order: explicit paths (--plugin-path), GIBBSFLOCK_PLUGIN_PATH
-  // (colon separated), the build tree's plugin folder, the install prefix's.
-  // The current directory is never searched implicitly.
+  // (colon separated), the plugin folder beside the running executable, the
+  // build tree's plugin folder (only when the executable lies in that build
+  // tree), the install prefix's. The current directory is never searched implicitly.
   static std::vector<std::string> default_search_path(const std::vector<std::string>& explicit_paths);
 
   // Loads every libgibbsflock_*.so in the folders, in order. A file name seen
@@ -46,7 +50,9 @@ class Registry {
   static const std::vector<ParamSpec>& kind_parameters(const std::string& kind);
 
   const PluginInfo* find(const std::string& kind, const std::string& type) const;
-  // Throws ConfigError listing the known types of that kind.
+  // Throws ConfigError listing the known types of that kind (and naming the kind a type of
+  // another kind has), or PluginLoadError when the library that supplies the type was found
+  // but refused (another compiler, ABI version): exit code 3, not "unknown type".
   const PluginInfo& require(const std::string& kind, const std::string& type, const SourceLoc& loc,
                             const std::string& path) const;
   std::vector<const PluginInfo*> all() const;
@@ -64,6 +70,10 @@ class Registry {
   std::map<std::string, std::string> loaded_files_;  // file name -> path
   std::vector<std::string> searched_;
   std::vector<std::pair<std::string, std::string>> failures_;
+  std::map<std::pair<std::string, std::string>, std::string> refused_;  // (kind, type) -> why its library was refused
+
+  void remember_refused_types(const Manifest& m, const std::string& why);
+  std::string refusal_for(const std::string& kind, const std::string& type) const;
 };
 
 // The host's build context: creates nested plugins through the registry and

@@ -8,6 +8,7 @@
 
 #include "gibbsflock/config.hpp"
 #include "gibbsflock/params.hpp"
+#include "gibbsflock/provenance.hpp"
 
 namespace gibbsflock {
 
@@ -34,6 +35,7 @@ struct LoadedScene {
   ConfigNode tree;      // after presets and overrides
   Params params;        // validated, defaults filled in
   std::vector<std::string> presets_used;  // preset files that were substituted
+  std::vector<PluginProvenance> plugins;  // the plugin types it names and their libraries
 };
 
 // Finds a controller preset: `controllers/NAME.yaml` beside the scene, then
