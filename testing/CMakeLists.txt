@@ -13,7 +13,8 @@ add_library(gibbsflock_testing STATIC
   src/contracts_controller.cpp
   src/contracts_sensing.cpp
   src/contracts_params.cpp
-  src/plugin_cases.cpp)
+  src/plugin_cases.cpp
+  src/make.cpp)
 add_library(gibbsflock::testing ALIAS gibbsflock_testing)
 set_target_properties(gibbsflock_testing PROPERTIES EXPORT_NAME testing POSITION_INDEPENDENT_CODE ON)
 target_include_directories(gibbsflock_testing PUBLIC

@@ -11,8 +11,11 @@ gibbsflock_add_plugin(altitude_band altitude_band.cpp)
 
 # `ctest` runs the plugin contract kit on this folder's plugins: every contract of
 # their kind, and their parameters through config.yaml (docs/plugins.md, "Testing a
-# plugin: the contract kit"). The kit ships with gibbsflock when it was built with GoogleTest.
+# plugin"). The kit ships with gibbsflock when it was built with GoogleTest.
 enable_testing()
 if(COMMAND gibbsflock_add_contract_tests)
   gibbsflock_add_contract_tests(NAME altitude_band_contracts PLUGIN_DIRS ${GIBBSFLOCK_PLUGIN_BUILD_DIR})
+  # The plugin's own tests: a GoogleTest executable linked with the test kit (make<Energy>(yaml),
+  # the input builders, the allocation counter), run with this project's plugins.
+  gibbsflock_add_plugin_test(test_altitude_band SOURCES test_altitude_band.cpp)
 endif()

@@ -27,6 +27,10 @@ for t in FiniteOnRandomBlocks AddsIntoTheBuffers HeuristicIsMinusTheGradient; do
   grep -q "\[       OK \] Plugins/EnergyContract.$t/altitude_band " "$WORK/contracts.log" || { cat "$WORK/contracts.log"; exit 1; }
 done
 grep -q "\[       OK \] Plugins/ParamsContract.RoundTripThroughEffectiveConfig/energy_altitude_band " "$WORK/contracts.log"
+# The plugin's own tests, through gibbsflock_add_plugin_test and the installed kit's make<Energy>.
+for t in PenaltyOutsideTheBandOnly HeuristicPullsDownIntoTheBandWithoutAllocating NegativeHalfWidthIsRefused; do
+  grep -q "\[       OK \] AltitudeBand.$t " "$WORK/contracts.log" || { cat "$WORK/contracts.log"; exit 1; }
+done
 export GIBBSFLOCK_PLUGIN_PATH="$WORK/build/plugins"
 GF="$WORK/prefix/bin/gibbsflock"
 "$GF" plugins --describe altitude_band | grep -q "energy altitude_band"

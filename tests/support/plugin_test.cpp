@@ -13,20 +13,18 @@
 
 namespace gibbsflock::testing {
 
-Registry& registry() {
-  static Registry* reg = [] {
-    auto* r = new Registry();
-    r->load_directories({GIBBSFLOCK_TEST_PLUGIN_DIR});
-    return r;
-  }();
-  return *reg;
-}
+namespace {
+// Before any test runs (a test may call make<I> before registry()): the kit's builders load the
+// build tree's plugins and nothing else.
+const bool kBuildTreePlugins = [] {
+  use_plugin_dirs({GIBBSFLOCK_TEST_PLUGIN_DIR});
+  return true;
+}();
+}  // namespace
 
-Owned<Plugin> make_plugin(const std::string& kind, const std::string& yaml, const SceneInfo& scene) {
-  const ConfigNode node = parse_yaml_string(yaml, "<test>");
-  const PluginEntry entry = validate_plugin(node, kind, registry(), "test");
-  HostBuildContext ctx(registry(), scene);
-  return ctx.create_plugin(entry);
+Registry& registry() {
+  use_plugin_dirs({GIBBSFLOCK_TEST_PLUGIN_DIR});
+  return plugin_registry();
 }
 
 namespace {

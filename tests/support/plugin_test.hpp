@@ -1,8 +1,9 @@
-// Test support: build plugins from inline YAML through the real registry
-// (dlopen of the build tree's plugins), so tests exercise the same path as a run.
-// Builders for inputs (agents, beta-points, observations, LineReference,
-// default_scene) and the allocation counter come from the contract kit,
-// gibbsflock::testing (testing/).
+// Test support: the registry over the build tree's plugins, temporary folders
+// and the CLI runner. Building plugins from inline YAML (make<I>, make_plugin),
+// the input builders (agents, beta-points, observations, LineReference,
+// default_scene) and the allocation counter come from the installed test kit,
+// gibbsflock::testing (testing/), whose registry this support points at the
+// build tree's plugin folder.
 #pragma once
 #include <gtest/gtest.h>
 
@@ -15,23 +16,13 @@
 #include "gibbsflock/registry.hpp"
 #include "gibbsflock/sampler.hpp"
 #include "gibbsflock/testing/builders.hpp"  // default_scene(), paper_limits(), agents, observations
+#include "gibbsflock/testing/make.hpp"      // make<I>(yaml), make_plugin(kind, yaml)
 
 namespace gibbsflock::testing {
 
-// The registry over the build tree's plugin folder (and the test plugins' folder when asked).
+// The registry over the build tree's plugin folder: the kit's plugin_registry(), which
+// make<I> and make_plugin build from.
 Registry& registry();
-
-// Builds a plugin entry of `kind` from inline YAML, e.g. "{type: inter_robot, k_a: 12}",
-// validated against the plugin's declaration, and configures it.
-Owned<Plugin> make_plugin(const std::string& kind, const std::string& yaml,
-                          const SceneInfo& scene = default_scene());
-
-template <class I>
-Owned<I> make(const std::string& yaml, const SceneInfo& scene = default_scene()) {
-  Owned<Plugin> p = make_plugin(I::kKind, yaml, scene);
-  PluginDeleter d = p.get_deleter();
-  return Owned<I>(static_cast<I*>(p.release()), std::move(d));
-}
 
 // A fresh temporary directory, removed at process exit.
 std::string temp_dir(const std::string& tag);
