@@ -10,6 +10,7 @@ add_library(gibbsflock SHARED
   src/registry.cpp
   src/sha256.cpp
   src/provenance.cpp
+  src/plugin_checks.cpp
   src/scene.cpp
   src/world.cpp
   src/scene_runtime.cpp

@@ -19,7 +19,7 @@ namespace {
 struct RunArgs {
   SceneArgs scene;
   std::string out;
-  bool force = false, quiet = false, figures = false;
+  bool force = false, quiet = false, figures = false, check_plugins = false;
   int threads = default_threads();
   std::string commands = "in-process";
   SweepSpec sweep;
@@ -39,6 +39,9 @@ void add_run_options(CLI::App& run, RunArgs& a) {
   run.add_option("--sweep-name", a.sweep.label_name, "with --sweep: name of the swept quantity (e.g. robots_per_group)");
   run.add_option("--seeds", a.sweep.seeds, "with --sweep: seeds, e.g. 1-5 (default: the scene's)");
   run.add_flag("--figures", a.figures, "write the figures (scripts/figures.py) into the result folder");
+  run.add_flag("--check-plugins", a.check_plugins,
+               "call every sampler and energy twice per call and compare (a plugin that is not a pure function of "
+               "its inputs stops the run, exit 4, named); slower, same result otherwise");
 }
 
 void check_run_args(const RunArgs& a) {
@@ -52,6 +55,9 @@ void check_run_args(const RunArgs& a) {
     throw ConfigError(SourceLoc{"--commands " + a.commands, 0, 0}, "", "expected in-process or nodes");
   if (!s.sweep.empty() && a.commands != "in-process")
     throw ConfigError(SourceLoc{"--commands", 0, 0}, "", "--commands goes with a single run, not with --sweep");
+  if (a.check_plugins && (!s.sweep.empty() || a.commands != "in-process"))
+    throw ConfigError(SourceLoc{"--check-plugins", 0, 0}, "",
+                      "--check-plugins checks the in-process controllers of a single run (not with --sweep or --commands nodes)");
 }
 
 int run_sweep(const RunArgs& a, Registry& registry) {
@@ -75,6 +81,7 @@ int run_one(const RunArgs& a, Registry& registry) {
   opts.force = a.force;
   opts.threads = a.threads;
   opts.commands = a.commands == "nodes" ? CommandSourceKind::kNodes : CommandSourceKind::kInProcess;
+  opts.check_plugins = a.check_plugins;
   const auto progress = progress_printer(a.quiet);
   if (progress) opts.observers.push_back(progress.get());
   const RunResult r = run_scene(scene, registry, opts);

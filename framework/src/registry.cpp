@@ -12,6 +12,7 @@
 
 #include "gibbsflock/config.hpp"
 #include "gibbsflock/energy.hpp"
+#include "gibbsflock/plugin_checks.hpp"
 #include "gibbsflock/sha256.hpp"
 
 namespace fs = std::filesystem;
@@ -306,6 +307,7 @@ Owned<Plugin> HostBuildContext::create_plugin(const PluginEntry& entry) const {
     throw ConfigError(entry.loc, entry.params.path, "plugin '" + entry.type + "' (" + info.library_path +
                                                         ") failed to configure: " + e.what());
   }
+  if (check_plugins_) return checked_plugin(entry.kind, std::move(p));
   return p;
 }
 

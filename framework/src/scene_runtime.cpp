@@ -52,8 +52,9 @@ double lattice_radius(int count, double spacing) {
   return r;
 }
 
-SceneRuntime::SceneRuntime(const LoadedScene& scene, const Registry& registry, int threads, int only_group)
-    : registry_(registry) {
+SceneRuntime::SceneRuntime(const LoadedScene& scene, const Registry& registry, int threads, int only_group,
+                           bool check_plugins)
+    : registry_(registry), check_plugins_(check_plugins) {
   const Params& s = scene.params;
   read_settings(s);
   SceneInfo info;
@@ -157,6 +158,7 @@ void SceneRuntime::build_groups(const Params& s, const SceneInfo& info, int only
     ginfo.start = rt.start;
     ginfo.goal = rt.goal;
     contexts_.push_back(std::make_unique<HostBuildContext>(registry_, ginfo));
+    contexts_.back()->set_check_plugins(check_plugins_);
     // A robot's node builds only its own group's reference.
     const auto r0 = std::chrono::steady_clock::now();
     if (only_group < 0 || only_group == gi) rt.reference = contexts_.back()->create<Reference>(g.get_plugin("reference"));

@@ -13,7 +13,7 @@ Simulation::Simulation(const LoadedScene& scene, const Registry& registry, int t
     : Simulation(scene, registry, SimulationOptions{threads, nullptr, CommandSourceKind::kInProcess}) {}
 
 Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const SimulationOptions& options)
-    : scene_(std::make_unique<SceneRuntime>(scene, registry, options.threads)),
+    : scene_(std::make_unique<SceneRuntime>(scene, registry, options.threads, -1, options.check_plugins)),
       transport_(options.transport),
       loop_(options.threads),
       sensing_(*scene_),

@@ -1,5 +1,5 @@
-// The energies' contracts (contracts.hpp): finite, additive, and the heuristic
-// as minus the gradient where an energy declares it.
+// The energies' contracts (contracts.hpp): finite, additive, deterministic, and
+// the heuristic as minus the gradient where an energy declares it.
 #include <array>
 #include <sstream>
 
@@ -193,6 +193,49 @@ Findings energy_additive(const Energy& e, const ContractOptions& o) {
         }
       f.expect(guards, [&] { return "add_pairwise wrote outside its block of the matrix (" + d.describe() + ")"; });
       f.expect(adds, [&] { return "add_pairwise does not add into the matrix (" + d.describe() + ")"; });
+    });
+  }
+  return f;
+}
+
+// One energy call on `a` twice and on `b` once, from the same zeroed buffer of `size` doubles:
+// `call(e, buffer)` evaluates it. Reports where the three results differ in a bit.
+template <class Buffer, class Call>
+void three_times_alike(Findings& f, const Energy& a, const Energy& b, Buffer zero, const std::string& what,
+                       const Call& call) {
+  Buffer r1 = zero, r2 = zero, r3 = zero;
+  call(a, r1);
+  call(a, r2);
+  call(b, r3);
+  const auto n = static_cast<size_t>(r1.size());
+  f.expect(same_bits(r1.data(), r2.data(), n), [&] { return what + " called twice on one object gave different values"; });
+  f.expect(same_bits(r1.data(), r3.data(), n),
+           [&] { return what + " on two objects built from the same entry gave different values"; });
+}
+
+Findings energy_deterministic(const Energy& a, const Energy& b, const ContractOptions& o) {
+  Findings f("energy.deterministic");
+  RandomInputs rnd(o.seed + 3);
+  EnergyDraw d;
+  for (int trial = 0; trial < o.trials; ++trial) {
+    draw_energy(rnd, o.limits, trial, d);
+    guarded(f, "add_heuristic (" + d.describe() + ")", [&] {
+      three_times_alike(f, a, b, Eigen::Matrix<double, 6, 1>::Zero().eval(), "add_heuristic (" + d.describe() + ")",
+                        [&](const Energy& e, Eigen::Matrix<double, 6, 1>& r) {
+                          HeuristicSum sum;
+                          e.add_heuristic(d.heuristic(), sum);
+                          r << sum.total, sum.avoidance;
+                        });
+    });
+    guarded(f, "add_unary (" + d.describe() + ")", [&] {
+      three_times_alike(f, a, b, Eigen::VectorXd::Zero(d.p.cols()).eval(), "add_unary (" + d.describe() + ")",
+                        [&](const Energy& e, Eigen::VectorXd& r) { e.add_unary(d.unary(), d.p, d.v, r); });
+    });
+    if (!a.is_pairwise()) continue;
+    guarded(f, "add_pairwise (" + d.describe() + ")", [&] {
+      three_times_alike(f, a, b, Eigen::MatrixXd::Zero(d.p.cols(), d.pb.cols()).eval(),
+                        "add_pairwise (" + d.describe() + ")",
+                        [&](const Energy& e, Eigen::MatrixXd& r) { e.add_pairwise(d.p, d.v, d.pb, d.vb, r); });
     });
   }
   return f;

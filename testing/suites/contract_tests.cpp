@@ -88,7 +88,7 @@ Owned<I> build(const PluginCase& c, const SceneInfo& scene) {
   } catch (const std::exception& e) {
     ADD_FAILURE() << "could not build " << c.kind << " '" << c.type << "' from " << c.origin << ": " << e.what()
                   << "\n(a plugin whose declared defaults cannot be built needs an example entry: --examples FILE, "
-                     "docs/plugins.md, \"Testing a plugin: the contract kit\")";
+                     "docs/plugins.md, \"The contract kit\")";
     return Owned<I>(nullptr, PluginDeleter{});
   }
 }
@@ -145,6 +145,7 @@ class EnergyContract : public ::testing::TestWithParam<PluginCase> {};
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(EnergyContract);
 TEST_P(EnergyContract, FiniteOnRandomBlocks) { kept<Energy>(GetParam(), energy_finite); }
 TEST_P(EnergyContract, AddsIntoTheBuffers) { kept<Energy>(GetParam(), energy_additive); }
+TEST_P(EnergyContract, Deterministic) { kept_by_two<Energy>(GetParam(), energy_deterministic); }
 TEST_P(EnergyContract, HeuristicIsMinusTheGradient) { kept<Energy>(GetParam(), energy_gradient); }
 INSTANTIATE_TEST_SUITE_P(Plugins, EnergyContract, ::testing::ValuesIn(cases("energy")), label);
 

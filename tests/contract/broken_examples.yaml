@@ -1,7 +1,7 @@
 # Entries of the broken test plugins (tests/plugins/) for test_contract_kit's run of
 # gibbsflock_contract_tests: one entry per contract broken, in label order
 # (broken_energy, broken_energy_2, ...).
-broken_energy: [{fault: wrong_gradient}, {fault: overwrite}]
+broken_energy: [{fault: wrong_gradient}, {fault: overwrite}, {fault: nondeterministic}]
 faulty_energy: [{mode: nan, x_from: -1.0e9}]
 broken_sampler: [{fault: nondeterministic}, {fault: too_fast}]
 overrun_sampler: [{capacity: 4, extra: 1}]

@@ -76,6 +76,20 @@ TEST(ContractKit, EnergyAdditiveReportsOverwrites) {
   expect_kept(kit::energy_additive(*build<Energy>("{type: inter_robot}"), options()));
 }
 
+TEST(ContractKit, EnergyDeterministicReportsADrift) {
+  auto a = build<Energy>("{type: broken_energy, fault: nondeterministic}");
+  auto b = build<Energy>("{type: broken_energy, fault: nondeterministic}");
+  expect_reported(kit::energy_deterministic(*a, *b, options()), "add_unary (trial 0");
+  EXPECT_NE(kit::energy_deterministic(*a, *b, options()).report().find("called twice on one object gave different values"),
+            std::string::npos);
+  // Its heuristic is pure, and the other faults are: only add_unary is reported.
+  EXPECT_EQ(kit::energy_deterministic(*a, *b, options()).report().find("add_heuristic ("), std::string::npos);
+  expect_kept(kit::energy_deterministic(*build<Energy>("{type: broken_energy, fault: overwrite}"),
+                                        *build<Energy>("{type: broken_energy, fault: overwrite}"), options()));
+  expect_kept(kit::energy_deterministic(*build<Energy>("{type: inter_robot}"), *build<Energy>("{type: inter_robot}"),
+                                        options()));
+}
+
 TEST(ContractKit, EnergyGradientReportsAWrongGradient) {
   expect_reported(kit::energy_gradient(*build<Energy>("{type: broken_energy, fault: wrong_gradient}"), options()),
                   "is not minus the finite-difference gradient");
@@ -239,6 +253,7 @@ TEST(ContractKit, TheSuitesReportTheBrokenPlugins) {
       "EnergyContract.FiniteOnRandomBlocks/faulty_energy",
       "EnergyContract.AddsIntoTheBuffers/broken_energy_2",
       "EnergyContract.HeuristicIsMinusTheGradient/broken_energy",
+      "EnergyContract.Deterministic/broken_energy_3",
       "ParamsContract.RoundTripThroughEffectiveConfig/energy_bad_default_energy",
       "SamplerContract.WithinCapacity/overrun_sampler",
       "SamplerContract.Deterministic/broken_sampler",
@@ -263,6 +278,7 @@ TEST(ContractKit, TheSuitesReportTheBrokenPlugins) {
   // ... and not the others (the wrong gradient still adds, the overrun stays finite).
   EXPECT_NE(out.find("[       OK ] Plugins/EnergyContract.AddsIntoTheBuffers/broken_energy ("), std::string::npos)
       << out;
+  EXPECT_NE(out.find("[       OK ] Plugins/EnergyContract.Deterministic/broken_energy_2 ("), std::string::npos) << out;
   EXPECT_NE(out.find("[       OK ] Plugins/SamplerContract.Deterministic/overrun_sampler ("), std::string::npos)
       << out;
 }

@@ -84,6 +84,9 @@ class HostBuildContext : public BuildContext {
   const SceneInfo& scene() const override { return scene_; }
   // For facts known only once every group is read (robot counts, obstacle bounds).
   void set_scene(SceneInfo scene) { scene_ = std::move(scene); }
+  // On: every sampler and energy built is wrapped so that each call runs twice and is
+  // compared (plugin_checks.hpp; `run --check-plugins`).
+  void set_check_plugins(bool on) { check_plugins_ = on; }
   Owned<Plugin> create_plugin(const PluginEntry& entry) const override;
   std::shared_ptr<void> group_shared(const std::string& key,
                                      const std::function<std::shared_ptr<void>()>& make) const override;
@@ -92,6 +95,7 @@ class HostBuildContext : public BuildContext {
   const Registry& registry_;
   SceneInfo scene_;
   mutable std::map<std::string, std::shared_ptr<void>> shared_;
+  bool check_plugins_ = false;
 };
 
 }  // namespace gibbsflock

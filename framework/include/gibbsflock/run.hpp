@@ -29,6 +29,8 @@ struct RunOptions {
   CommandTransport* transport = nullptr;
   // Without a transport: the in-process controllers (`run`) or one RobotNode per robot (`run --commands nodes`).
   CommandSourceKind commands = CommandSourceKind::kInProcess;
+  // `run --check-plugins`: SimulationOptions::check_plugins (in-process controllers only).
+  bool check_plugins = false;
   // More step observers (not owned; e.g. a progress display), called after the built-in ones, in this order.
   std::vector<StepObserver*> observers;
 };

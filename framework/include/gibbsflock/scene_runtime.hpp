@@ -65,7 +65,9 @@ class SceneRuntime {
  public:
   // Builds obstacles, the world, the references (all, or only `only_group`'s)
   // and the start lattice, and checks the start. Throws ConfigError.
-  SceneRuntime(const LoadedScene& scene, const Registry& registry, int threads, int only_group = -1);
+  // check_plugins: the groups' samplers and energies are built checked (plugin_checks.hpp).
+  SceneRuntime(const LoadedScene& scene, const Registry& registry, int threads, int only_group = -1,
+               bool check_plugins = false);
   ~SceneRuntime();
   SceneRuntime(const SceneRuntime&) = delete;
   SceneRuntime& operator=(const SceneRuntime&) = delete;
@@ -107,6 +109,7 @@ class SceneRuntime {
   double max_dynamic_radius_ = 0.0;
   std::unique_ptr<World> world_;
   std::vector<GroupRuntime> groups_;
+  bool check_plugins_ = false;
   std::vector<std::unique_ptr<HostBuildContext>> contexts_;  // one per group, kept for the controllers
   std::vector<const PluginEntry*> controller_entries_;
   std::unique_ptr<HostBuildContext> sensing_context_;

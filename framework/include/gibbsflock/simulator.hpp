@@ -27,6 +27,9 @@ struct SimulationOptions {
   CommandTransport* transport = nullptr;
   // Without a transport: one controller object per robot, or one RobotNode per robot.
   CommandSourceKind commands = CommandSourceKind::kInProcess;
+  // Every sampler and energy of the in-process controllers called twice per call and compared
+  // (plugin_checks.hpp): a plugin that is not a pure function of its inputs stops the run, named.
+  bool check_plugins = false;
 };
 
 class Simulation {

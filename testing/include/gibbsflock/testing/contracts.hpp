@@ -4,7 +4,7 @@
 // on purpose and assert that it is reported (tests/contract/). The contract
 // executable (gibbsflock_contract_tests) runs them as GoogleTest
 // value-parameterised suites over every plugin it finds; docs/plugins.md,
-// "Testing a plugin: the contract kit".
+// "The contract kit".
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -86,6 +86,10 @@ Findings energy_finite(const Energy& e, const ContractOptions& o = {});
 // larger unary vector, a block of a larger pairwise matrix end up as the
 // buffer plus what a zero buffer gets, and nothing outside the block changes.
 Findings energy_additive(const Energy& e, const ContractOptions& o = {});
+// A pure function of its inputs and configuration: add_heuristic, add_unary and add_pairwise
+// give the same values, bit for bit, called twice on `a` and on `b`, a second object built from
+// the same entry (what `run --check-plugins` checks in a run, call by call).
+Findings energy_deterministic(const Energy& a, const Energy& b, const ContractOptions& o = {});
 // Where e.heuristic_is_gradient(): with every velocity equal (robot, reference,
 // neighbours, obstacles, so that damping terms vanish), add_heuristic's total
 // is minus the central finite-difference gradient, in the member's position, of
