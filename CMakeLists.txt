@@ -112,3 +112,6 @@ endif()
 
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/scenarios)
 install(PROGRAMS scripts/figures.py DESTINATION ${CMAKE_INSTALL_DATADIR}/gibbsflock/scripts OPTIONAL)
+
+# `cpack -G DEB`: the Debian package (cmake/GibbsflockPackage.cmake).
+include(cmake/GibbsflockPackage.cmake)

@@ -25,7 +25,8 @@ foreach(fn IN LISTS gibbsflock_cli_functions)
 endforeach()
 configure_file(register_commands.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/register_commands.cpp @ONLY)
 
-add_executable(gibbsflock_cli main.cpp run.cpp compare.cpp plan.cpp plugins.cpp validate.cpp experiments.cpp
+add_executable(gibbsflock_cli main.cpp run.cpp compare.cpp plan.cpp plugins.cpp validate.cpp experiments.cpp new.cpp
+  scaffold.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/register_commands.cpp)
 set_target_properties(gibbsflock_cli PROPERTIES OUTPUT_NAME gibbsflock)
 target_link_libraries(gibbsflock_cli PRIVATE gibbsflock_cli_support ${gibbsflock_cli_libraries} gibbsflock)

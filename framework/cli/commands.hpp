@@ -9,5 +9,6 @@ Command compare_command();   // compare.cpp
 Command plan_command();      // plan.cpp
 Command plugins_command();   // plugins.cpp
 Command validate_command();  // validate.cpp
+Command new_command();       // new.cpp: a plugin project (scaffold.cpp)
 
 }  // namespace gibbsflock::cli

@@ -21,7 +21,7 @@ using namespace gibbsflock;
 namespace gibbsflock::cli {
 
 void register_host_commands(CommandList& list) {
-  for (Command (*make)() : {run_command, compare_command, plan_command, plugins_command, validate_command})
+  for (Command (*make)() : {run_command, compare_command, plan_command, plugins_command, validate_command, new_command})
     list.add(make());
 }
 

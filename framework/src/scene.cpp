@@ -96,6 +96,14 @@ std::vector<std::string> preset_dirs(const std::string& scene_dir) {
       start = c + 1;
     }
   }
+  // Beside the running executable (an install under any root, e.g. a .deb unpacked elsewhere),
+  // then the configured install prefix, then the source tree.
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path rel = exe.parent_path().parent_path() / GIBBSFLOCK_DATADIR_NAME / "gibbsflock/scenarios/controllers";
+    if (fs::is_directory(rel, ec)) dirs.push_back(rel.lexically_normal().string());
+  }
   dirs.emplace_back(GIBBSFLOCK_INSTALL_PRESET_DIR);
   dirs.emplace_back(GIBBSFLOCK_SOURCE_PRESET_DIR);
   return dirs;

@@ -92,7 +92,8 @@ class CommandList {
 
 // The places in --help of the commands of the full build.
 enum Order { kOrderRun = 10, kOrderCompare = 20, kOrderPlan = 30, kOrderTune = 40, kOrderPlugins = 50,
-             kOrderSim = 60, kOrderNode = 70, kOrderLaunch = 80, kOrderValidate = 90 };
+             kOrderSim = 60, kOrderNode = 70, kOrderLaunch = 80, kOrderValidate = 90,
+             kOrderNew = 100 };
 
 // The message of a command (or option) that needs a part this build lacks.
 extern const char* const kNoTuningBuild;
