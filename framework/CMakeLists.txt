@@ -8,6 +8,9 @@ add_library(gibbsflock SHARED
   src/config_tree.cpp
   src/validate.cpp
   src/registry.cpp
+  src/sha256.cpp
+  src/provenance.cpp
+  src/plugin_checks.cpp
   src/scene.cpp
   src/world.cpp
   src/scene_runtime.cpp
@@ -35,11 +38,13 @@ target_include_directories(gibbsflock PUBLIC
 target_link_libraries(gibbsflock PUBLIC gibbsflock::plugin_api Eigen3::Eigen Threads::Threads
   PRIVATE fcl yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(gibbsflock PRIVATE
+  GIBBSFLOCK_BUILD_ROOT="${CMAKE_BINARY_DIR}"
   GIBBSFLOCK_BUILD_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}"
   GIBBSFLOCK_INSTALL_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_INSTALL_DIR}"
   GIBBSFLOCK_SOURCE_PRESET_DIR="${PROJECT_SOURCE_DIR}/scenarios/controllers"
   GIBBSFLOCK_INSTALL_PRESET_DIR="${CMAKE_INSTALL_FULL_DATADIR}/gibbsflock/scenarios/controllers"
   GIBBSFLOCK_LIBDIR_NAME="${CMAKE_INSTALL_LIBDIR}"
+  GIBBSFLOCK_DATADIR_NAME="${CMAKE_INSTALL_DATADIR}"
   GIBBSFLOCK_VERSION="${PROJECT_VERSION}")
 set_target_properties(gibbsflock PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 

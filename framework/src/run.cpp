@@ -232,7 +232,7 @@ void stop_commands(Simulation& sim) noexcept {
 }
 
 // The steps, then the metrics; the in-memory sink and the caller's observers are attached here.
-void fly(Simulation& sim, const RunOptions& options, RunResult& r) {
+void fly(Simulation& sim, const RunOptions& options, const std::vector<PluginProvenance>& plugins, RunResult& r) {
   std::optional<MemoryRecorder> memory;
   if (options.keep_trajectory) {
     memory.emplace(r.trajectory, sim.robot_count(), sim.scene().settings().record_every, sim.total_steps());
@@ -249,6 +249,7 @@ void fly(Simulation& sim, const RunOptions& options, RunResult& r) {
   sim.stop_commands();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.metrics = sim.metrics().result(sim, wall);
+  r.metrics.plugins = plugins;
   r.metrics_json = to_json(r.metrics);
   r.success = r.metrics.success;
 }
@@ -263,7 +264,8 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
     check_output_dir(options.out_dir, options.force);
     check_recording_fits(scene, options.out_dir);
   }
-  Simulation sim(scene, registry, SimulationOptions{options.threads, options.transport, options.commands});
+  Simulation sim(scene, registry,
+                 SimulationOptions{options.threads, options.transport, options.commands, options.check_plugins});
   std::optional<ResultFolder> folder;
   if (to_folder) {
     folder.emplace(options.out_dir, options.force, scene, sim);
@@ -272,7 +274,7 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
   RunResult r;
   r.out_dir = options.out_dir;
   try {
-    fly(sim, options, r);
+    fly(sim, options, scene.plugins, r);
     if (folder) folder->complete(r);
   } catch (const RunInterruptedAt& e) {
     stop_commands(sim);

@@ -30,7 +30,7 @@ std::vector<uint8_t> external_groups(const SceneRuntime& scene, const std::vecto
 }  // namespace
 
 Simulation::Simulation(const LoadedScene& scene, const Registry& registry, const SimulationOptions& options)
-    : scene_(std::make_unique<SceneRuntime>(scene, registry, options.threads)),
+    : scene_(std::make_unique<SceneRuntime>(scene, registry, options.threads, -1, options.check_plugins)),
       transport_(options.transport),
       loop_(options.threads),
       sensing_(*scene_),

@@ -31,6 +31,9 @@ struct SimulationOptions {
   // by a learning loop or a hand-written controller in another language: their robots'
   // controllers are neither built nor asked. In-process commands only.
   std::vector<std::string> external_groups = {};
+  // Every sampler and energy of the in-process controllers called twice per call and compared
+  // (plugin_checks.hpp): a plugin that is not a pure function of its inputs stops the run, named.
+  bool check_plugins = false;
 };
 
 class Simulation {
