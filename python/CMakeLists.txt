@@ -35,6 +35,7 @@ file(RELATIVE_PATH package_to_lib ${CMAKE_INSTALL_PREFIX}/${install_package} ${C
 file(RELATIVE_PATH package_to_plugins ${CMAKE_INSTALL_PREFIX}/${install_package} ${GIBBSFLOCK_PLUGIN_INSTALL_DIR})
 target_compile_definitions(gibbsflock_python PRIVATE
   GIBBSFLOCK_PACKAGE_TO_PLUGINS="${package_to_plugins}"
+  GIBBSFLOCK_BUILD_ROOT="${CMAKE_BINARY_DIR}"
   GIBBSFLOCK_BUILD_PLUGIN_DIR="${GIBBSFLOCK_PLUGIN_BUILD_DIR}")
 set_target_properties(gibbsflock_python PROPERTIES INSTALL_RPATH "$ORIGIN/${package_to_lib}")
 set_target_properties(${package_plugins} PROPERTIES INSTALL_RPATH "$ORIGIN/../${package_to_lib}")
@@ -58,6 +59,6 @@ if(GIBBSFLOCK_BUILD_TESTS)
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test}
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     set_tests_properties(python_${name} PROPERTIES TIMEOUT 900 ENVIRONMENT
-      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GIBBSFLOCK_PLUGIN_PATH=${GIBBSFLOCK_PLUGIN_BUILD_DIR};GIBBSFLOCK_CLI=$<TARGET_FILE:gibbsflock_cli>;GIBBSFLOCK_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+      "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${CMAKE_BINARY_DIR}/python;GIBBSFLOCK_PLUGIN_PATH=${GIBBSFLOCK_PLUGIN_BUILD_DIR};GIBBSFLOCK_CLI=$<TARGET_FILE:gibbsflock_cli>;GIBBSFLOCK_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()

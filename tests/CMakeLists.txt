@@ -53,23 +53,30 @@ if(GIBBSFLOCK_DDS)
   endforeach()
 endif()
 
-# The out-of-tree example plugin, built against an installed copy of this tree.
-add_test(NAME out_of_tree_plugin
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/out_of_tree.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
+# The projects below build executables against an installed copy of this tree. In a sanitizer or
+# fuzzer build that copy is instrumented, and an outside project linking it would need the same
+# runtime flags: they run in the plain build (scripts/test), not under scripts/sanitize.
+if(NOT (GIBBSFLOCK_SANITIZE OR GIBBSFLOCK_FUZZ))
+  # The out-of-tree example plugin, built against an installed copy of this tree.
+  add_test(NAME out_of_tree_plugin
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/out_of_tree.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 
-# `gibbsflock new energy|sampler`: the projects it writes build against an installed copy, pass
-# their tests and the contract kit, and fly (docs/plugins.md, "Tutorial").
-add_test(NAME scaffold_projects
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/scaffold.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(scaffold_projects PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
+  # `gibbsflock new energy|sampler`: the projects it writes build against an installed copy, pass
+  # their tests and the contract kit, and fly (docs/plugins.md, "Tutorial").
+  add_test(NAME scaffold_projects
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/scaffold.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(scaffold_projects PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
 
-# The Debian package (cmake/GibbsflockPackage.cmake): built with cpack, unpacked into a fresh
-# root, it flies doors with nothing of this tree (README.md, "A Debian package").
-find_program(GIBBSFLOCK_DPKG_SHLIBDEPS dpkg-shlibdeps)
-if(GIBBSFLOCK_DPKG_SHLIBDEPS)
-  add_test(NAME debian_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/debian_package.sh ${CMAKE_BINARY_DIR})
-  set_tests_properties(debian_package PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
+  # The Debian package (cmake/GibbsflockPackage.cmake): built with cpack, unpacked into a fresh
+  # root, it flies doors with nothing of this tree (README.md, "A Debian package").
+  find_program(GIBBSFLOCK_DPKG_SHLIBDEPS dpkg-shlibdeps)
+  if(GIBBSFLOCK_DPKG_SHLIBDEPS)
+    add_test(NAME debian_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/debian_package.sh ${CMAKE_BINARY_DIR})
+    set_tests_properties(debian_package PROPERTIES TIMEOUT ${gibbsflock_test_timeout})
+  endif()
+else()
+  message(STATUS "gibbsflock: out_of_tree_plugin, scaffold_projects and debian_package off (an instrumented build)")
 endif()
 
 # Layering: the plugin API's headers compile with only its and Eigen's include

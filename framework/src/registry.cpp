@@ -74,6 +74,15 @@ bool writable_by_others(const std::string& path) {
   return (st.st_mode & S_IWOTH) != 0;
 }
 
+// The library's SHA-256; an unreadable file is a load error (listed as not loaded), not a fault.
+std::string library_digest(const fs::path& real) {
+  try {
+    return sha256_file_hex(real.string());
+  } catch (const std::runtime_error& e) {
+    throw PluginLoadError(e.what());
+  }
+}
+
 // The first of the file and its folders (after resolving symlinks) that other
 // users could change: writable by others, and for a folder without the sticky
 // bit (which stops others from replacing entries they do not own, as in /tmp).
@@ -190,7 +199,7 @@ void Registry::load_library(const std::string& path) {
     throw PluginLoadError(why);
   }
   // Check the whole manifest before registering any of it.
-  const std::string sha256 = sha256_file_hex(real.string());  // what was loaded, for the results' provenance
+  const std::string sha256 = library_digest(real);  // what was loaded, for the results' provenance
   std::vector<PluginInfo> infos;
   for (uint32_t k = 0; k < m->count; ++k) {
     const FactoryEntry& e = m->entries[k];
@@ -200,7 +209,7 @@ void Registry::load_library(const std::string& path) {
     info.kind = e.kind;
     info.type = e.type;
     info.summary = e.summary ? e.summary : "";
-    info.library_path = path;
+    info.library_path = real.string();  // canonical: one file, one provenance, however its folder is named
     info.sha256 = sha256;
     info.fingerprint = fp;
     info.abi_version = m->abi_version;

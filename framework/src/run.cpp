@@ -264,8 +264,12 @@ RunResult run_scene(const LoadedScene& scene, const Registry& registry, const Ru
     check_output_dir(options.out_dir, options.force);
     check_recording_fits(scene, options.out_dir);
   }
-  Simulation sim(scene, registry,
-                 SimulationOptions{options.threads, options.transport, options.commands, options.check_plugins});
+  SimulationOptions so;
+  so.threads = options.threads;
+  so.transport = options.transport;
+  so.commands = options.commands;
+  so.check_plugins = options.check_plugins;
+  Simulation sim(scene, registry, so);
   std::optional<ResultFolder> folder;
   if (to_folder) {
     folder.emplace(options.out_dir, options.force, scene, sim);

@@ -51,14 +51,19 @@ def _override_pairs(overrides):
     return [_core._parse_override(text) for text in overrides]
 
 
+def _checked_seed(seed):
+    """A seed as the command line takes it: a whole number from 0 to 2^63 - 1 (not a bool, a float or a text)."""
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= _MAX_SEED:
+        raise ConfigError(f"--seed: expected one seed, a whole number from 0 to {_MAX_SEED}, got {seed!r}")
+    return int(seed)
+
+
 def load_scene(path, controller=None, overrides=None, seed=None):
     """Loads a scene as `gibbsflock run PATH [--controller C] [--set PATH=VALUE ...] [--seed S]`
     does: presets substituted, overrides applied in order, validated. `overrides` is a dict
     {PATH: VALUE} (or a list of "PATH=VALUE" texts). Raises ConfigError."""
     if seed is not None:
-        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= _MAX_SEED:
-            raise ConfigError(f"--seed: expected one seed, a whole number from 0 to {_MAX_SEED}")
-        seed = int(seed)
+        seed = _checked_seed(seed)
     return _core._load_scene(str(path), controller or "", _override_pairs(overrides), seed)
 
 
@@ -134,7 +139,7 @@ def compare(scene, controllers, seeds=(1,), threads=1, out=None, force=False):
     comparison.json's keys each controller's full `metrics` per seed. With `out`, also writes
     the folders and comparison.json/.md of `gibbsflock compare --out`."""
     controllers = [controllers] if isinstance(controllers, str) else list(controllers)
-    seeds = [int(s) for s in seeds]
+    seeds = [_checked_seed(s) for s in seeds]
     rows = _core._compare(scene, controllers, seeds, threads, "" if out is None else str(out), force)
     results = {}
     for controller, runs in zip(controllers, rows):

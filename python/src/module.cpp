@@ -33,6 +33,14 @@ std::vector<std::string> plugin_search_path() {
   const fs::path here = module_dir();
   if (here.empty()) return dirs;
   std::error_code ec;
+  // The executable is python3, never of the build tree: the module of a build tree searches that
+  // build tree's plugins itself (before the install prefix, the last entry), as its programs do.
+  const fs::path root = fs::path(GIBBSFLOCK_BUILD_ROOT).lexically_normal();
+  const std::string build_plugins = fs::path(GIBBSFLOCK_BUILD_PLUGIN_DIR).lexically_normal().string();
+  const fs::path rel = here.lexically_normal().lexically_relative(root);
+  const bool in_build_tree = !rel.empty() && *rel.begin() != "..";
+  if (in_build_tree && std::find(dirs.begin(), dirs.end(), build_plugins) == dirs.end())
+    dirs.insert(dirs.empty() ? dirs.end() : dirs.end() - 1, build_plugins);
   const fs::path relocated = (here / GIBBSFLOCK_PACKAGE_TO_PLUGINS).lexically_normal();
   if (fs::is_directory(relocated, ec) && std::find(dirs.begin(), dirs.end(), relocated.string()) == dirs.end()) {
     auto build = std::find(dirs.begin(), dirs.end(), fs::path(GIBBSFLOCK_BUILD_PLUGIN_DIR).lexically_normal().string());

@@ -66,7 +66,9 @@ class PySimulation {
     if (!metrics_json_) {
       sim_->finish();
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-      metrics_json_ = to_json(sim_->metrics().result(*sim_, wall));
+      RunMetrics m = sim_->metrics().result(*sim_, wall);
+      m.plugins = scene_->scene.plugins;  // the provenance block, as run_scene writes it
+      metrics_json_ = to_json(m);
     }
     return *metrics_json_;
   }

@@ -115,6 +115,9 @@ def test_bad_arguments_are_refused(short_scene):
         gibbsflock.run(scene, threads=0)
     with pytest.raises(gibbsflock.ConfigError, match="--seed: expected one seed"):
         gibbsflock.load_scene(short_scene(), seed=-1)
+    for seed in (2.7, True, "3"):  # never rounded or parsed: compare takes seeds as load_scene does
+        with pytest.raises(gibbsflock.ConfigError, match="--seed: expected one seed"):
+            gibbsflock.compare(scene, "apf_heuristic", seeds=[seed])
     with pytest.raises(gibbsflock.ConfigError, match="overrides: expected a dict"):
         gibbsflock.load_scene(short_scene(), overrides="time.dt=0.1")
     with pytest.raises(gibbsflock.ConfigError, match="--set time.dt: expected PATH=VALUE"):
