@@ -154,6 +154,10 @@ class Simulation(_core.Simulation):
     groups whose controller is `external` come from set_commands(group, u) before each step, and
     observation(i) gives what robot i's controller would see."""
 
+    def reset(self, seed=None):
+        """Back to t = 0 with the scene's seed, or `seed` (checked as load_scene checks it)."""
+        super().reset(None if seed is None else _checked_seed(seed))
+
     def metrics(self):
         """metrics.json of the finished run as a dict (after the last step)."""
         return json.loads(self._metrics())

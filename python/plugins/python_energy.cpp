@@ -19,10 +19,14 @@ namespace {
 
 namespace py = pybind11;
 
-// A read-only (columns, 3) view of a 3 x n block: no copy, valid during the call only.
+// A read-only (columns, 3) copy of a 3 x n block: Python owns it, so a term may keep it past the
+// call (a view into the controller's scratch would then read freed or reused memory).
 py::array_t<double> candidates(const Eigen::Ref<const Eigen::Matrix3Xd>& m) {
-  const py::ssize_t n = m.cols(), col = m.outerStride() * static_cast<py::ssize_t>(sizeof(double));
-  py::array_t<double> a({n, py::ssize_t{3}}, {col, static_cast<py::ssize_t>(sizeof(double))}, m.data(), py::none());
+  const py::ssize_t n = m.cols();
+  py::array_t<double> a({n, py::ssize_t{3}});
+  auto out = a.mutable_unchecked<2>();
+  for (py::ssize_t j = 0; j < n; ++j)
+    for (py::ssize_t k = 0; k < 3; ++k) out(j, k) = m(k, j);
   a.attr("setflags")(py::arg("write") = false);
   return a;
 }

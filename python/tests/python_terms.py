@@ -60,3 +60,12 @@ class WrongShape:
 
 class NoUnary:
     pass
+
+
+class KeepingGoalPosition(GoalPosition):
+    """Keeps every candidate block it is given beside a copy of it made during the call."""
+    kept = []
+
+    def unary(self, p, v, member):
+        KeepingGoalPosition.kept.append((p, p.copy()))
+        return super().unary(p, v, member)

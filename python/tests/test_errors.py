@@ -115,9 +115,12 @@ def test_bad_arguments_are_refused(short_scene):
         gibbsflock.run(scene, threads=0)
     with pytest.raises(gibbsflock.ConfigError, match="--seed: expected one seed"):
         gibbsflock.load_scene(short_scene(), seed=-1)
-    for seed in (2.7, True, "3"):  # never rounded or parsed: compare takes seeds as load_scene does
+    sim = gibbsflock.Simulation(scene)
+    for seed in (2.7, True, "3", -1):  # never rounded or parsed: compare and reset take seeds as load_scene does
         with pytest.raises(gibbsflock.ConfigError, match="--seed: expected one seed"):
             gibbsflock.compare(scene, "apf_heuristic", seeds=[seed])
+        with pytest.raises(gibbsflock.ConfigError, match="--seed: expected one seed"):
+            sim.reset(seed)
     with pytest.raises(gibbsflock.ConfigError, match="overrides: expected a dict"):
         gibbsflock.load_scene(short_scene(), overrides="time.dt=0.1")
     with pytest.raises(gibbsflock.ConfigError, match="--set time.dt: expected PATH=VALUE"):

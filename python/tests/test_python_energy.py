@@ -72,3 +72,14 @@ def test_wrong_answers_and_classes_are_refused():
         gibbsflock.load_scene(DOORS, overrides={TERM: "{type: python, module: python_terms, class: GoalPosition, k_rp: x}"})
     with pytest.raises(gibbsflock.ConfigError, match="missing required key 'class'"):
         gibbsflock.load_scene(DOORS, overrides={TERM: "{type: python, module: python_terms}"})
+
+
+def test_a_term_may_keep_its_candidate_arrays():
+    python_terms.KeepingGoalPosition.kept.clear()
+    gibbsflock.run(gibbsflock.load_scene(DOORS, seed=2, overrides={**with_term("KeepingGoalPosition"),
+                                                                   "time.duration": 1.0}))
+    kept = python_terms.KeepingGoalPosition.kept
+    assert len(kept) > 100
+    assert all(not p.flags.writeable for p, _ in kept)
+    # after the run, long after the controller reused (and freed) its scratch
+    assert all(np.array_equal(p, copy) for p, copy in kept)
