@@ -84,7 +84,7 @@ TEST(GrfScenes, PaperControllerOnDoorsWithinTolerances) {
 }
 
 TEST(GrfScenes, DoorsNoisyWithoutViolationOverTenSeeds) {
-  // Issue 8's acceptance: mild noise, one step of delay, 5 % loss (docs/sensing.md).
+  // The sensing acceptance: mild noise, one step of delay, 5 % loss (docs/sensing.md).
   for (uint64_t seed = 1; seed <= 10; ++seed) {
     SceneOptions o;
     o.seed = seed;

@@ -1,4 +1,4 @@
-// Shared clique work (grf_predictive share_cliques, issue 5): every step's
+// Shared clique work (grf_predictive share_cliques): every step's
 // controls are bit-identical to the unshared computation, work is actually
 // reused when perception is exact, and never otherwise.
 #include <gtest/gtest.h>

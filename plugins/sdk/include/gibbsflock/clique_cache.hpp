@@ -1,5 +1,5 @@
 // The per-step store of clique work a predictive controller can share between
-// the robots of a group (issue 5, "shared clique work").
+// the robots of a group (docs/performance.md, "Shared clique work").
 //
 // A member block is what a controller computes for one clique member: its
 // heuristic input, candidate controls, predicted states and unary energies.

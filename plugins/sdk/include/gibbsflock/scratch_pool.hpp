@@ -1,5 +1,5 @@
-// Scratch objects for controllers, one per call running at once (issue 5, "no
-// allocation after the first step"). A controller's scratch (workspace,
+// Scratch objects for controllers, one per call running at once (no
+// allocation after the first step). A controller's scratch (workspace,
 // private clique cache) is needed only during a call, and calls of one group
 // run on at most SceneInfo::threads threads at once. Leasing it from the
 // group's pool keeps its memory at threads x one clique rather than robots x
