@@ -11,6 +11,7 @@
 
 #include "gibbsflock/plant.hpp"
 #include "gibbsflock/testing/builders.hpp"
+#include "support/held_path.hpp"
 #include "support/plugin_test.hpp"
 
 namespace gibbsflock {
@@ -23,21 +24,8 @@ constexpr int kGrid = 124;  // the uniform sampler's candidates (62 directions x
 
 // Every neighbour and obstacle, no pruning; heard states widened by u_max (a tau + a^2/2).
 double brute_clearance(const Observation& obs, const Vec3& u) {
-  const Limits lim = obs.limits;
-  auto widen = [&](double a, double tau) { return lim.u_max * (a * tau + 0.5 * a * a); };
-  RobotState x = obs.clique[0].state;
-  double c = std::numeric_limits<double>::infinity();
-  for (int k = 1; k <= 10; ++k) {
-    x = Plant(lim.u_max, lim.v_max).step(x, u, kDt).next;
-    const double tau = k * kDt;
-    for (size_t j = 1; j < obs.clique.size(); ++j) {
-      const Agent& o = obs.clique[j];
-      c = std::min(c, (x.p - o.state.p - tau * o.state.v).norm() - 2 * lim.radius - widen(o.age, tau));
-    }
-    for (const BetaPoint& b : obs.clique[0].obstacles)
-      c = std::min(c, (x.p - b.p - tau * b.v).norm() - lim.radius - b.radius - widen(b.age, tau));
-  }
-  return c;
+  const double u_max = obs.limits.u_max;
+  return testing::held_path_clearance(obs, u, [&](double a, double tau) { return u_max * (a * tau + 0.5 * a * a); });
 }
 
 Vec3 random_vector(std::mt19937_64& rng, double lo, double hi, double z_scale) {

@@ -10,6 +10,7 @@
 
 #include "gibbsflock/plant.hpp"
 #include "gibbsflock/testing/builders.hpp"
+#include "support/held_path.hpp"
 #include "support/plugin_test.hpp"
 
 namespace gibbsflock {
@@ -24,26 +25,6 @@ std::string filtered(const std::string& filter) {
          "safety_filter: " + filter + "}";
 }
 
-// Holding u for 0.5 s (10 steps of the plant) against constant-velocity
-// predictions, each heard state's safety distance widened by `widen`(age, tau).
-template <class Widen>
-double clearance(const Observation& obs, const Vec3& u, Widen widen) {
-  const Limits lim = obs.limits;
-  RobotState x = obs.clique[0].state;
-  double c = std::numeric_limits<double>::infinity();
-  for (int k = 1; k <= 10; ++k) {
-    x = Plant(lim.u_max, lim.v_max).step(x, u, kDt).next;
-    const double tau = k * kDt;
-    for (size_t j = 1; j < obs.clique.size(); ++j) {
-      const Agent& o = obs.clique[j];
-      c = std::min(c, (x.p - o.state.p - tau * o.state.v).norm() - 2 * lim.radius - widen(o.age, tau));
-    }
-    for (const BetaPoint& b : obs.clique[0].obstacles)
-      c = std::min(c, (x.p - b.p - tau * b.v).norm() - lim.radius - b.radius - widen(b.age, tau));
-  }
-  return c;
-}
-
 // The uniform grid's candidates that keep the margin, each heard state's
 // distance widened by widen(age, tau).
 template <class Widen>
@@ -52,7 +33,7 @@ int passing(const Observation& obs, Widen widen) {
   Eigen::Matrix3Xd cand(3, sampler->capacity());
   const int n = sampler->sample(Vec3::Zero(), obs.limits.u_max, cand);
   int kept = 0;
-  for (int m = 0; m < n; ++m) kept += clearance(obs, cand.col(m), widen) >= kMargin ? 1 : 0;
+  for (int m = 0; m < n; ++m) kept += testing::held_path_clearance(obs, cand.col(m), widen) >= kMargin ? 1 : 0;
   return kept;
 }
 int passing_exact(const Observation& obs) {
